@@ -1,0 +1,32 @@
+# privflock — the commands a newcomer runs:
+#   make demo    install dependencies, build, run a small example
+#   make test    install dependencies, build, run every test (private network namespace)
+#   make bench   build and run the benchmarks
+BUILD ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc)
+
+.PHONY: all deps configure build test demo bench clean
+
+all: build
+
+deps:
+	deploy/install-deps.sh
+
+configure: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	tests/netns-run.sh ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600
+
+demo: build
+	tools/demo.sh $(BUILD)
+
+bench: build
+	tests/netns-run.sh tests/bench/run-all.sh $(BUILD)
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,1 @@
+# privflock_coordinator: discriminator (CNN, trainer), GA, evaluators, run loop.

@@ -1,0 +1,1 @@
+# Process-level integration tests (real processes, private network namespace).

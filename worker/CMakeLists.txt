@@ -1,0 +1,2 @@
+# privflock_worker: the Bullet flight simulator (robots, controllers,
+# trajectories, metrics) as a library.
