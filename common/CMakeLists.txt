@@ -1,9 +1,10 @@
 # privflock_common: experiment config, chromosome, flight spec/result, objective,
-# repeatable RNG. Used by every process.
+# repeatable RNG, conversions to and from the DDS types. Used by every process.
 add_library(privflock_common STATIC
   config.cpp
   chromosome.cpp
   objective.cpp
+  wire.cpp
 )
 target_include_directories(privflock_common PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(privflock_common PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog)
+target_link_libraries(privflock_common PUBLIC privflock_idl nlohmann_json::nlohmann_json spdlog::spdlog)

@@ -3,6 +3,7 @@
 # build tree and linked into privflock_idl. Add a type: add its file below.
 set(PRIVFLOCK_IDL_FILES
   flight.idl
+  status.idl
 )
 
 find_program(FASTDDSGEN fastddsgen REQUIRED)

@@ -1,0 +1,104 @@
+#include "common/wire.hpp"
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+namespace privflock {
+
+namespace {
+
+constexpr double FlightStats::* kStatFields[] = {
+    &FlightStats::alignment_mean,   &FlightStats::alignment_var,      &FlightStats::speed_mean_mps,
+    &FlightStats::speed_var,        &FlightStats::spacing_mean_m,     &FlightStats::spacing_var,
+    &FlightStats::spacing_var_mean, &FlightStats::tracking_error_mean_m, &FlightStats::tracking_error_var,
+    &FlightStats::min_separation_m, &FlightStats::connected_fraction,
+};
+static_assert(std::size(kStatFields) + 1 == kWireStatsCount, "stats = doubles + collisions");
+
+}  // namespace
+
+idl::FlightSpec to_idl(const FlightSpec& spec) {
+  idl::FlightSpec w;
+  w.flight_json(to_json(spec.flight).dump());
+  w.observation_hz(spec.observation_hz);
+  w.seed(spec.seed);
+  w.genes(to_vector(spec.genes));
+  return w;
+}
+
+FlightSpec from_idl(const idl::FlightSpec& w) {
+  FlightSpec spec;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(w.flight_json());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError(std::string("spec.flight_json is not valid JSON: ") + e.what());
+  }
+  spec.flight = parse_flight(j, "spec.flight");
+  if (!(std::isfinite(w.observation_hz()) && w.observation_hz() > 0))
+    throw ConfigError("spec.observation_hz must be a positive number, got " + std::to_string(w.observation_hz()));
+  spec.observation_hz = w.observation_hz();
+  spec.seed = w.seed();
+  // The hand-tuned controller's radii lie outside the GA's bounds, so bounds are
+  // the GA's business; the wire checks count and finiteness.
+  spec.genes = genes_from_vector_unbounded(w.genes());
+  return spec;
+}
+
+idl::FlightResult to_idl(const FlightResult& r) {
+  idl::FlightResult w;
+  w.status(r.status == FlightStatus::ok ? idl::RESULT_OK : idl::RESULT_ERROR);
+  w.error(r.error);
+  w.leader_id(r.leader_id);
+  std::vector<double> stats;
+  stats.reserve(kWireStatsCount);
+  for (auto field : kStatFields) stats.push_back(r.stats.*field);
+  stats.push_back(static_cast<double>(r.stats.collisions));
+  w.stats(std::move(stats));
+  w.robots(static_cast<std::uint32_t>(r.robots));
+  w.observation_samples(static_cast<std::uint32_t>(r.observation_samples));
+  w.observations(r.observations);
+  w.wall_time_s(r.wall_time_s);
+  return w;
+}
+
+FlightResult from_idl(const idl::FlightResult& w) {
+  FlightResult r;
+  r.status = w.status() == idl::RESULT_OK ? FlightStatus::ok : FlightStatus::error;
+  r.error = w.error();
+  if (w.status() == idl::RESULT_HANDED_BACK && r.error.empty()) r.error = "handed back";
+  r.leader_id = w.leader_id();
+  const auto& s = w.stats();
+  for (std::size_t i = 0; i < std::size(kStatFields) && i < s.size(); ++i) r.stats.*kStatFields[i] = s[i];
+  if (s.size() == kWireStatsCount) r.stats.collisions = static_cast<int>(s.back());
+  r.robots = static_cast<int>(w.robots());
+  r.observation_samples = static_cast<int>(w.observation_samples());
+  r.observations = w.observations();
+  r.wall_time_s = w.wall_time_s();
+  return r;
+}
+
+std::string result_problem(const idl::FlightResult& w, int expected_robots, int expected_samples) {
+  if (w.status() != idl::RESULT_OK) return "";  // errors and hand-backs carry no payload to judge
+  if (w.stats().size() != kWireStatsCount)
+    return "stats has " + std::to_string(w.stats().size()) + " values, expected " + std::to_string(kWireStatsCount);
+  for (std::size_t i = 0; i < w.stats().size(); ++i)
+    if (!std::isfinite(w.stats()[i])) return "stats[" + std::to_string(i) + "] is not finite";
+  if (static_cast<int>(w.robots()) != expected_robots)
+    return "robots is " + std::to_string(w.robots()) + ", expected " + std::to_string(expected_robots);
+  if (expected_samples >= 0 && static_cast<int>(w.observation_samples()) != expected_samples)
+    return "observation_samples is " + std::to_string(w.observation_samples()) + ", expected " +
+           std::to_string(expected_samples);
+  const std::size_t want = static_cast<std::size_t>(w.observation_samples()) * w.robots() * 3;
+  if (w.observations().size() != want)
+    return "observations has " + std::to_string(w.observations().size()) + " floats, expected " +
+           std::to_string(want);
+  for (float x : w.observations())
+    if (!std::isfinite(x)) return "observations contain a non-finite value";
+  if (w.leader_id() < 0 || w.leader_id() >= static_cast<int>(w.robots()))
+    return "leader_id " + std::to_string(w.leader_id()) + " is out of range";
+  return "";
+}
+
+}  // namespace privflock

@@ -1,0 +1,31 @@
+// Conversions between the internal structs (flight.hpp) and the DDS types
+// (idl/*.idl). Every conversion has a round-trip test (tests/common/test_wire.cpp).
+#pragma once
+
+#include <string>
+
+#include <privflock_idl/flight.h>
+
+#include "common/flight.hpp"
+
+namespace privflock {
+
+// Number of doubles in idl::FlightResult::stats (FlightStats, fixed order).
+inline constexpr std::size_t kWireStatsCount = 12;
+
+idl::FlightSpec to_idl(const FlightSpec& spec);
+// Throws ConfigError naming the bad field (flight JSON, gene, rate) on an invalid spec.
+FlightSpec from_idl(const idl::FlightSpec& wire);
+
+// Identity fields (run id, task id, attempt, worker id) are the caller's to set.
+idl::FlightResult to_idl(const FlightResult& result);
+// Converts without judging the content; see result_problem() for validation.
+FlightResult from_idl(const idl::FlightResult& wire);
+
+// Why a received result cannot be used, or "" when it can: wrong stats count,
+// non-finite statistics on an ok result, robots / sample count / observation
+// size not what the spec implies (expected_samples < 0 skips that check),
+// non-finite observations, a leader id out of range.
+std::string result_problem(const idl::FlightResult& wire, int expected_robots, int expected_samples);
+
+}  // namespace privflock

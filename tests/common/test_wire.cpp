@@ -1,0 +1,139 @@
+// DDS types: CDR serialisation and the internal <-> wire conversions round-trip,
+// and received results are judged before use.
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <privflock_idl/flightPubSubTypes.h>
+#include <privflock_idl/statusPubSubTypes.h>
+
+#include "common/wire.hpp"
+
+using namespace privflock;
+
+namespace {
+
+template <class PubSub, class T>
+T cdr_round_trip(const T& in) {
+  PubSub type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(const_cast<T*>(&in))());
+  EXPECT_TRUE(type.serialize(const_cast<T*>(&in), &payload));
+  T out;
+  EXPECT_TRUE(type.deserialize(&payload, &out));
+  return out;
+}
+
+FlightResult sample_result() {
+  FlightResult r;
+  r.leader_id = 4;
+  r.robots = 9;
+  r.observation_samples = 3;
+  r.observations.resize(3 * 9 * 3);
+  for (std::size_t i = 0; i < r.observations.size(); ++i) r.observations[i] = 0.1f * static_cast<float>(i) - 2.0f;
+  r.stats.alignment_mean = 0.987654321;
+  r.stats.tracking_error_var = 1e-7;
+  r.stats.collisions = 2;
+  r.stats.min_separation_m = 0.61;
+  r.stats.connected_fraction = 0.95;
+  r.wall_time_s = 0.07;
+  return r;
+}
+
+}  // namespace
+
+// A flight spec survives internal -> IDL -> CDR -> IDL -> internal exactly.
+TEST(Wire, FlightSpecRoundTrip) {
+  FlightSpec spec;
+  spec.flight.robots = 12;
+  spec.flight.trajectory = TrajectoryKind::chevron;
+  spec.flight.robot.drag_per_s = 0.1 + 1e-16;  // a double that needs all 17 digits
+  spec.genes = hand_tuned_genes(0.3, -0.7);
+  spec.seed = 0xFFFFFFFFFFFFFFFFull;
+  spec.observation_hz = 2.0;
+  idl::FlightTask task;
+  task.run_id("r");
+  task.task_id(7);
+  task.spec(to_idl(spec));
+  const idl::FlightTask back = cdr_round_trip<idl::FlightTaskPubSubType>(task);
+  EXPECT_EQ(back, task);
+  const FlightSpec out = from_idl(back.spec());
+  EXPECT_EQ(to_json(out.flight), to_json(spec.flight));
+  EXPECT_EQ(out.flight.robot.drag_per_s, spec.flight.robot.drag_per_s);
+  EXPECT_EQ(to_vector(out.genes), to_vector(spec.genes));
+  EXPECT_EQ(out.seed, spec.seed);
+}
+
+// A spec with a bad flight section or gene count is rejected naming the field.
+TEST(Wire, BadSpecNamesField) {
+  idl::FlightSpec w = to_idl(FlightSpec{});
+  w.flight_json(R"({"robots": 1})");
+  try {
+    from_idl(w);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("spec.flight.robots"), std::string::npos) << e.what();
+  }
+  w = to_idl(FlightSpec{});
+  w.genes({1.0, 2.0});
+  EXPECT_THROW(from_idl(w), ConfigError);
+  w = to_idl(FlightSpec{});
+  w.flight_json("{not json");
+  EXPECT_THROW(from_idl(w), ConfigError);
+}
+
+// A flight result survives internal -> IDL -> CDR -> IDL -> internal bit for bit.
+TEST(Wire, FlightResultRoundTrip) {
+  const FlightResult r = sample_result();
+  idl::FlightResult w = to_idl(r);
+  w.run_id("run");
+  w.task_id(99);
+  w.worker_id("w");
+  const idl::FlightResult back = cdr_round_trip<idl::FlightResultPubSubType>(w);
+  EXPECT_EQ(back, w);
+  const FlightResult out = from_idl(back);
+  EXPECT_EQ(out.leader_id, r.leader_id);
+  EXPECT_EQ(out.stats.alignment_mean, r.stats.alignment_mean);
+  EXPECT_EQ(out.stats.collisions, 2);
+  EXPECT_EQ(out.stats.connected_fraction, 0.95);
+  ASSERT_EQ(out.observations.size(), r.observations.size());
+  EXPECT_EQ(0, std::memcmp(out.observations.data(), r.observations.data(), r.observations.size() * sizeof(float)));
+  EXPECT_EQ(result_problem(back, 9, 3), "");
+}
+
+// Malformed results are named: NaN stats, wrong sample count, bad leader, short payload.
+TEST(Wire, ResultProblems) {
+  idl::FlightResult w = to_idl(sample_result());
+  EXPECT_NE(result_problem(w, 9, 4).find("observation_samples"), std::string::npos);
+  EXPECT_NE(result_problem(w, 8, 3).find("robots"), std::string::npos);
+  auto stats = w.stats();
+  stats[0] = std::numeric_limits<double>::quiet_NaN();
+  w.stats(stats);
+  EXPECT_NE(result_problem(w, 9, 3).find("not finite"), std::string::npos);
+  w = to_idl(sample_result());
+  w.leader_id(9);
+  EXPECT_NE(result_problem(w, 9, 3).find("leader_id"), std::string::npos);
+  w = to_idl(sample_result());
+  w.observations(std::vector<float>(5));
+  EXPECT_NE(result_problem(w, 9, 3).find("observations"), std::string::npos);
+  w.status(idl::RESULT_ERROR);
+  EXPECT_EQ(result_problem(w, 9, 3), "");
+}
+
+// Status and progress types serialise (they carry keys and sequences).
+TEST(Wire, StatusTypesCdrRoundTrip) {
+  idl::WorkerStatus s;
+  s.worker_id("host-1/123");
+  s.slots(4);
+  s.free_slots(3);
+  s.state(idl::WORKER_BUSY);
+  EXPECT_EQ(cdr_round_trip<idl::WorkerStatusPubSubType>(s), s);
+  idl::RunProgress p;
+  p.run_id("run");
+  p.phase(idl::PHASE_EVOLVING);
+  p.best_flocking_history({3.0, 2.0, 1.5});
+  EXPECT_EQ(cdr_round_trip<idl::RunProgressPubSubType>(p), p);
+}
