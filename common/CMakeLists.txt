@@ -5,6 +5,7 @@ add_library(privflock_common STATIC
   chromosome.cpp
   objective.cpp
   wire.cpp
+  atomic_file.cpp
 )
 target_include_directories(privflock_common PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(privflock_common PUBLIC privflock_idl nlohmann_json::nlohmann_json spdlog::spdlog)
