@@ -1,0 +1,462 @@
+// Tests for coordinator/ga.*: pagmo-sga operators, μ+λ reinsertion,
+// determinism and checkpoint round trips. The distributional comparison with
+// pagmo itself is in test_ga_pagmo.cpp.
+#include "coordinator/ga.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "common/chromosome.hpp"
+
+namespace privflock {
+namespace {
+
+using ga_ops::crossover_sbx;
+using ga_ops::crossover_single_point;
+using ga_ops::mutate_polynomial;
+using ga_ops::mutate_uniform;
+using ga_ops::select_tournament;
+using ga_ops::select_truncated;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<double> gene_lower() {
+  std::vector<double> v;
+  for (const auto& g : kGeneSchema) v.push_back(g.lower);
+  return v;
+}
+std::vector<double> gene_upper() {
+  std::vector<double> v;
+  for (const auto& g : kGeneSchema) v.push_back(g.upper);
+  return v;
+}
+
+// Shifted sphere on the gene box: a cheap deterministic objective.
+double sphere(const Chromosome& c, const std::vector<double>& lo, const std::vector<double>& hi) {
+  double s = 0;
+  for (std::size_t g = 0; g < c.size(); ++g) {
+    const double t = (c[g] - (0.3 * lo[g] + 0.7 * hi[g])) / (hi[g] - lo[g]);
+    s += t * t;
+  }
+  return s;
+}
+
+std::vector<double> evaluate(const std::vector<Chromosome>& x, const GeneticAlgorithm& ga) {
+  std::vector<double> f;
+  for (const auto& c : x) f.push_back(sphere(c, ga.lower(), ga.upper()));
+  return f;
+}
+
+GeneticAlgorithm started(const GaConfig& cfg, std::uint64_t seed) {
+  GeneticAlgorithm ga(cfg, gene_lower(), gene_upper(), seed);
+  auto x = ga.random_population();
+  auto f = evaluate(x, ga);
+  ga.set_population(std::move(x), std::move(f));
+  return ga;
+}
+
+void run_generations(GeneticAlgorithm& ga, int n) {
+  for (int i = 0; i < n; ++i) {
+    auto kids = ga.make_offspring();
+    ga.reinsert(evaluate(kids, ga));
+  }
+}
+
+// Parents spread over the box, a quarter of the genes sitting exactly on a bound.
+std::vector<Chromosome> random_parents(std::size_t n, const std::vector<double>& lo, const std::vector<double>& hi,
+                                       Rng& rng) {
+  std::vector<Chromosome> x(n, Chromosome(lo.size()));
+  for (auto& c : x)
+    for (std::size_t g = 0; g < c.size(); ++g) {
+      const double u = rng.uniform();
+      c[g] = u < 0.125 ? lo[g] : u < 0.25 ? hi[g] : rng.uniform(lo[g], hi[g]);
+    }
+  return x;
+}
+
+void expect_in_bounds(const std::vector<Chromosome>& x, const std::vector<double>& lo, const std::vector<double>& hi) {
+  for (const auto& c : x) {
+    ASSERT_EQ(c.size(), lo.size());
+    for (std::size_t g = 0; g < c.size(); ++g) {
+      ASSERT_TRUE(std::isfinite(c[g]));
+      ASSERT_GE(c[g], lo[g]);
+      ASSERT_LE(c[g], hi[g]);
+    }
+  }
+}
+
+std::vector<GaConfig> all_operator_combinations() {
+  std::vector<GaConfig> out;
+  for (auto sel : {Selection::truncated, Selection::tournament})
+    for (auto cx : {Crossover::single_point, Crossover::sbx})
+      for (auto mu : {Mutation::uniform, Mutation::polynomial}) {
+        GaConfig c;
+        c.selection = sel;
+        c.selection_param = sel == Selection::truncated ? 3 : 2;
+        c.crossover = cx;
+        c.mutation = mu;
+        c.mutation_probability = 0.3;
+        out.push_back(c);
+      }
+  return out;
+}
+
+// Defaults are the reference project's sga call (population 10, truncated 3, single, cr 0.9, uniform, m 0.02).
+TEST(GaConfigDefaults, MatchReferenceSgaCall) {
+  const GaConfig c;
+  EXPECT_EQ(c.population, 10);
+  EXPECT_EQ(c.selection, Selection::truncated);
+  EXPECT_EQ(c.selection_param, 3);
+  EXPECT_EQ(c.crossover, Crossover::single_point);
+  EXPECT_DOUBLE_EQ(c.crossover_probability, 0.9);
+  EXPECT_DOUBLE_EQ(c.eta_c, 1.0);
+  EXPECT_EQ(c.mutation, Mutation::uniform);
+  EXPECT_DOUBLE_EQ(c.mutation_probability, 0.02);
+  EXPECT_DOUBLE_EQ(c.eta_m, 1.0);
+}
+
+// Invalid settings are rejected with the key and the bad value in the message.
+TEST(GeneticAlgorithm, RejectsInvalidConfigAndBounds) {
+  auto msg = [](GaConfig c) {
+    try {
+      GeneticAlgorithm ga(c, gene_lower(), gene_upper(), 1);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  GaConfig c;
+  c.crossover_probability = 1.3;
+  EXPECT_NE(msg(c).find("ga.crossover_probability"), std::string::npos);
+  EXPECT_NE(msg(c).find("1.3"), std::string::npos);
+  c = {};
+  c.selection_param = 11;
+  EXPECT_NE(msg(c).find("ga.selection_param"), std::string::npos);
+  c = {};
+  c.population = 1;
+  EXPECT_NE(msg(c).find("ga.population"), std::string::npos);
+  c = {};
+  c.crossover = Crossover::sbx;
+  c.population = 9;
+  c.selection_param = 3;
+  EXPECT_NE(msg(c).find("even"), std::string::npos);
+  c = {};
+  c.eta_m = 0.5;
+  EXPECT_NE(msg(c).find("ga.eta_m"), std::string::npos);
+  EXPECT_THROW(GeneticAlgorithm(GaConfig{}, {0.0, 1.0}, {1.0}, 1), std::invalid_argument);
+  EXPECT_THROW(GeneticAlgorithm(GaConfig{}, {2.0}, {1.0}, 1), std::invalid_argument);
+}
+
+// Every operator, and whole generations of every combination, keep genes within bounds.
+TEST(GaOperators, KeepGenesWithinBounds) {
+  const auto lo = gene_lower(), hi = gene_upper();
+  Rng rng(7);
+  for (int rep = 0; rep < 2000; ++rep) {
+    auto x = random_parents(10, lo, hi, rng);
+    crossover_single_point(x, 1.0, rng);
+    expect_in_bounds(x, lo, hi);
+    crossover_sbx(x, lo, hi, 1.0, 1.0 + 99.0 * rng.uniform(), rng);
+    expect_in_bounds(x, lo, hi);
+    mutate_uniform(x, lo, hi, 0.5, rng);
+    expect_in_bounds(x, lo, hi);
+    mutate_polynomial(x, lo, hi, 1.0, 1.0 + 99.0 * rng.uniform(), rng);
+    expect_in_bounds(x, lo, hi);
+  }
+  for (const GaConfig& cfg : all_operator_combinations()) {
+    GeneticAlgorithm ga = started(cfg, 3);
+    for (int gen = 0; gen < 200; ++gen) {
+      auto kids = ga.make_offspring();
+      expect_in_bounds(kids, lo, hi);
+      ga.reinsert(evaluate(kids, ga));
+      expect_in_bounds(ga.population(), lo, hi);
+    }
+  }
+}
+
+// Truncated selection repeats the best `param_s` cyclically, best first; NaN ranks last; ties by index.
+TEST(GaOperators, TruncatedSelectionPicksBestCyclically) {
+  const std::vector<double> f{5, 1, kNaN, 3, 0.5, 9, 3, kInf, 2, 7};
+  EXPECT_EQ(select_truncated(f, 3), (std::vector<std::size_t>{4, 1, 8, 4, 1, 8, 4, 1, 8, 4}));
+  EXPECT_EQ(select_truncated(f, 5), (std::vector<std::size_t>{4, 1, 8, 3, 6, 4, 1, 8, 3, 6}));
+  EXPECT_EQ(select_truncated(f, 10), (std::vector<std::size_t>{4, 1, 8, 3, 6, 0, 9, 5, 7, 2}));
+  EXPECT_EQ(select_truncated(f, 1), std::vector<std::size_t>(10, 4));
+}
+
+// Tournament of the whole population always returns the best; size 1 is uniform over individuals.
+TEST(GaOperators, TournamentSelectionReturnsBestOfItsGroup) {
+  const std::vector<double> f{5, 1, 4, 3, 0.5, 9, 3, 8, 2, 7};
+  Rng rng(11);
+  EXPECT_EQ(select_tournament(f, 10, rng), std::vector<std::size_t>(10, 4));
+  std::vector<int> count(10, 0);
+  for (int rep = 0; rep < 2000; ++rep)
+    for (std::size_t i : select_tournament(f, 1, rng)) ++count[i];
+  for (int c : count) EXPECT_NEAR(c, 2000, 5 * std::sqrt(20000 * 0.1 * 0.9));
+  // Size 2: the worst individual can never win; the best wins P = 1 - (9/10)(8/9) = 0.2 of slots.
+  std::vector<int> wins(10, 0);
+  for (int rep = 0; rep < 2000; ++rep)
+    for (std::size_t i : select_tournament(f, 2, rng)) ++wins[i];
+  EXPECT_EQ(wins[5], 0);
+  EXPECT_NEAR(wins[4], 20000 * 0.2, 5 * std::sqrt(20000 * 0.2 * 0.8));
+}
+
+// Single-point crossover: each child keeps its head and takes the tail from one other parent.
+TEST(GaOperators, SinglePointCrossoverSwapsTails) {
+  const std::size_t n = 10, dim = 16;
+  Rng rng(5);
+  int crossed = 0, total = 0;
+  std::vector<int> cut_count(dim, 0);
+  for (int rep = 0; rep < 2000; ++rep) {
+    std::vector<Chromosome> x(n, Chromosome(dim));
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t g = 0; g < dim; ++g) x[i][g] = 100.0 * static_cast<double>(i) + static_cast<double>(g);
+    crossover_single_point(x, 0.9, rng);
+    for (std::size_t i = 0; i < n; ++i) {
+      ++total;
+      std::size_t cut = 0;  // first gene not from parent i
+      while (cut < dim && x[i][cut] == 100.0 * static_cast<double>(i) + static_cast<double>(cut)) ++cut;
+      if (cut == dim) continue;  // not crossed
+      ++crossed;
+      ++cut_count[cut];
+      const double partner = std::floor(x[i][cut] / 100.0);
+      ASSERT_NE(partner, static_cast<double>(i));
+      for (std::size_t g = cut; g < dim; ++g) ASSERT_EQ(x[i][g], 100.0 * partner + static_cast<double>(g));
+    }
+  }
+  EXPECT_NEAR(static_cast<double>(crossed) / total, 0.9, 5 * std::sqrt(0.9 * 0.1 / total));
+  for (int c : cut_count) EXPECT_NEAR(c, crossed / 16.0, 5 * std::sqrt(crossed / 16.0));
+  // cr = 0: nothing changes.
+  auto x = random_parents(n, gene_lower(), gene_upper(), rng);
+  const auto before = x;
+  crossover_single_point(x, 0.0, rng);
+  EXPECT_EQ(x, before);
+}
+
+// SBX with cr = 1: each crossed gene pair keeps its sum (children symmetric about the parents' mean).
+TEST(GaOperators, SbxCrossoverIsSymmetricAboutParentsMean) {
+  const std::vector<double> lo(16, -1e6), hi(16, 1e6);  // wide: no clamping
+  Rng rng(9);
+  for (int rep = 0; rep < 500; ++rep) {
+    std::vector<Chromosome> x(2, Chromosome(16));
+    for (auto& c : x)
+      for (auto& v : c) v = rng.uniform(-1.0, 1.0);
+    const auto before = x;
+    crossover_sbx(x, lo, hi, 1.0, 2.0, rng);
+    for (std::size_t g = 0; g < 16; ++g)
+      EXPECT_NEAR(x[0][g] + x[1][g], before[0][g] + before[1][g], 1e-9);
+  }
+  // cr = 0: pairs are shuffled but unchanged as a set.
+  auto x = random_parents(10, gene_lower(), gene_upper(), rng);
+  auto before = x;
+  crossover_sbx(x, gene_lower(), gene_upper(), 0.0, 1.0, rng);
+  std::sort(x.begin(), x.end());
+  std::sort(before.begin(), before.end());
+  EXPECT_EQ(x, before);
+}
+
+// Both mutations change each gene with probability m (Binomial count), within 5 standard deviations.
+TEST(GaOperators, MutationRateMatchesProbability) {
+  const auto lo = gene_lower(), hi = gene_upper();
+  for (int kind = 0; kind < 2; ++kind) {
+    for (double m : {0.02, 0.3}) {
+      Rng rng(100 + kind);
+      long changed = 0, genes = 0;
+      std::vector<long> per_gene(16, 0);
+      for (int rep = 0; rep < 2000; ++rep) {
+        std::vector<Chromosome> x(10, Chromosome(16));
+        for (auto& c : x)
+          for (std::size_t g = 0; g < 16; ++g) c[g] = rng.uniform(lo[g], hi[g]);
+        const auto before = x;
+        if (kind == 0) mutate_uniform(x, lo, hi, m, rng);
+        else mutate_polynomial(x, lo, hi, m, 1.0, rng);
+        for (std::size_t i = 0; i < x.size(); ++i)
+          for (std::size_t g = 0; g < 16; ++g) {
+            ++genes;
+            if (x[i][g] != before[i][g]) ++changed, ++per_gene[g];
+          }
+      }
+      const double n = static_cast<double>(genes);
+      EXPECT_NEAR(static_cast<double>(changed), n * m, 5 * std::sqrt(n * m * (1 - m))) << "kind " << kind;
+      for (long c : per_gene) EXPECT_NEAR(static_cast<double>(c), n / 16 * m, 5 * std::sqrt(n / 16 * m * (1 - m)));
+    }
+  }
+}
+
+// Uniform mutation redraws uniformly over the whole box (mean and spread of a uniform).
+TEST(GaOperators, UniformMutationSamplesTheBox) {
+  const std::vector<double> lo(16, -2.0), hi(16, 6.0);
+  Rng rng(13);
+  double sum = 0, sum2 = 0;
+  long n = 0;
+  for (int rep = 0; rep < 2000; ++rep) {
+    std::vector<Chromosome> x(10, Chromosome(16, 0.0));
+    mutate_uniform(x, lo, hi, 1.0, rng);
+    for (const auto& c : x)
+      for (double v : c) sum += v, sum2 += v * v, ++n;
+  }
+  const double mean = sum / n, var = sum2 / n - mean * mean;
+  EXPECT_NEAR(mean, 2.0, 0.02);
+  EXPECT_NEAR(var, 64.0 / 12.0, 0.05);
+}
+
+// μ+λ: survivors are the best M of parents + offspring, sorted, ties to offspring first, NaN worst.
+TEST(GeneticAlgorithm, ReinsertKeepsBestOfParentsAndOffspring) {
+  GaConfig cfg;
+  cfg.population = 4;
+  cfg.selection_param = 2;
+  const std::vector<double> lo(2, 0.0), hi(2, 1.0);
+  GeneticAlgorithm ga(cfg, lo, hi, 1);
+  ga.set_population({{0.1, 0.1}, {0.2, 0.2}, {0.3, 0.3}, {0.4, 0.4}}, {4.0, kNaN, 2.0, 1.0});
+  EXPECT_EQ(ga.ids(), (std::vector<std::uint64_t>{0, 1, 2, 3}));
+  EXPECT_EQ(ga.best_index(), 3u);
+  const auto kids = ga.make_offspring();
+  ASSERT_EQ(kids.size(), 4u);
+  EXPECT_EQ(ga.offspring_ids(), (std::vector<std::uint64_t>{4, 5, 6, 7}));
+  ga.reinsert(std::vector<double>{3.0, 2.0, kInf, 0.5});
+  EXPECT_EQ(ga.scores(), (std::vector<double>{0.5, 1.0, 2.0, 2.0}));
+  // The offspring with score 2 (pool index 1) precedes the parent with score 2.
+  EXPECT_EQ(ga.ids(), (std::vector<std::uint64_t>{7, 3, 5, 2}));
+  EXPECT_EQ(ga.population()[0], kids[3]);
+  EXPECT_EQ(ga.population()[1], (Chromosome{0.4, 0.4}));
+  EXPECT_EQ(ga.population()[2], kids[1]);
+  EXPECT_EQ(ga.population()[3], (Chromosome{0.3, 0.3}));
+  EXPECT_EQ(ga.generation(), 1);
+  EXPECT_FALSE(ga.has_pending_offspring());
+  // Best score never gets worse over generations.
+  GeneticAlgorithm g2 = started(GaConfig{}, 21);
+  double best = g2.best_score();
+  for (int i = 0; i < 30; ++i) {
+    run_generations(g2, 1);
+    EXPECT_LE(g2.best_score(), best);
+    best = g2.best_score();
+    EXPECT_TRUE(std::is_sorted(g2.scores().begin(), g2.scores().end()));
+  }
+}
+
+// Calls out of order are errors, not silent state corruption.
+TEST(GeneticAlgorithm, AskTellOrderIsEnforced) {
+  GeneticAlgorithm ga(GaConfig{}, gene_lower(), gene_upper(), 1);
+  EXPECT_THROW(ga.make_offspring(), std::logic_error);
+  EXPECT_THROW(ga.reinsert(std::vector<double>(10, 0.0)), std::logic_error);
+  EXPECT_THROW(ga.set_scores(std::vector<double>(10, 0.0)), std::logic_error);
+  auto x = ga.random_population();
+  auto bad = x;
+  bad[3][5] = 99.0;
+  EXPECT_THROW(ga.set_population(bad, std::vector<double>(10, 0.0)), std::invalid_argument);
+  EXPECT_THROW(ga.set_population(x, std::vector<double>(9, 0.0)), std::invalid_argument);
+  ga.set_population(x, std::vector<double>(10, 0.0));
+  ga.make_offspring();
+  EXPECT_THROW(ga.make_offspring(), std::logic_error);
+  EXPECT_THROW(ga.reinsert(std::vector<double>(9, 0.0)), std::invalid_argument);
+  ga.set_scores(std::vector<double>(10, 1.0));  // rescoring parents is allowed any time
+  ga.reinsert(std::vector<double>(10, 0.0));
+  EXPECT_EQ(ga.generation(), 1);
+}
+
+// Same seed → identical populations, scores and ids; another seed → different ones.
+TEST(GeneticAlgorithm, SameSeedSameRun) {
+  for (const GaConfig& cfg : all_operator_combinations()) {
+    GeneticAlgorithm a = started(cfg, 42), b = started(cfg, 42), c = started(cfg, 43);
+    for (int gen = 0; gen < 25; ++gen) {
+      run_generations(a, 1);
+      run_generations(b, 1);
+      run_generations(c, 1);
+      ASSERT_EQ(a.population(), b.population());
+      ASSERT_EQ(a.scores(), b.scores());
+      ASSERT_EQ(a.ids(), b.ids());
+    }
+    EXPECT_NE(a.population(), c.population());
+    EXPECT_EQ(a.to_json().dump(), b.to_json().dump());
+  }
+}
+
+// Save → load → continue equals not stopping, bit for bit, at a generation boundary and mid-generation.
+TEST(GeneticAlgorithm, CheckpointRoundTripContinuesIdentically) {
+  for (const GaConfig& cfg : all_operator_combinations()) {
+    GeneticAlgorithm straight = started(cfg, 77);
+    GeneticAlgorithm stopped = started(cfg, 77);
+    run_generations(straight, 10);
+    run_generations(stopped, 10);
+    // Generation boundary: through text, as a checkpoint file would be.
+    GeneticAlgorithm resumed = GeneticAlgorithm::from_json(nlohmann::json::parse(stopped.to_json().dump()));
+    EXPECT_EQ(resumed.to_json(), stopped.to_json());
+    EXPECT_TRUE(resumed.rng() == stopped.rng());
+    // Mid-generation: offspring made, not yet scored.
+    auto kids_straight = straight.make_offspring();
+    auto kids_resumed = resumed.make_offspring();
+    ASSERT_EQ(kids_straight, kids_resumed);
+    GeneticAlgorithm resumed2 = GeneticAlgorithm::from_json(nlohmann::json::parse(resumed.to_json().dump()));
+    ASSERT_TRUE(resumed2.has_pending_offspring());
+    EXPECT_EQ(resumed2.offspring(), kids_straight);
+    auto f = evaluate(kids_straight, straight);
+    f[0] = kNaN;  // a failed flight survives the checkpoint as NaN
+    f[1] = kInf;
+    straight.reinsert(f);
+    resumed2.reinsert(f);
+    run_generations(straight, 10);
+    run_generations(resumed2, 10);
+    ASSERT_EQ(straight.population(), resumed2.population());
+    ASSERT_EQ(straight.ids(), resumed2.ids());
+    ASSERT_EQ(straight.to_json().dump(), resumed2.to_json().dump());
+  }
+}
+
+// A checkpoint before set_population round-trips and still draws the same initial population.
+TEST(GeneticAlgorithm, CheckpointWithoutPopulationRoundTrips) {
+  GeneticAlgorithm a(GaConfig{}, gene_lower(), gene_upper(), 5);
+  GeneticAlgorithm b = GeneticAlgorithm::from_json(nlohmann::json::parse(a.to_json().dump()));
+  EXPECT_FALSE(b.has_population());
+  EXPECT_EQ(a.random_population(), b.random_population());
+}
+
+// Malformed checkpoints are rejected, naming the offending key.
+TEST(GeneticAlgorithm, FromJsonRejectsMalformedCheckpoints) {
+  const nlohmann::json good = started(GaConfig{}, 1).to_json();
+  auto expect_error = [](nlohmann::json j, const std::string& key) {
+    try {
+      GeneticAlgorithm::from_json(j);
+      ADD_FAILURE() << "no throw for " << key;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  auto j = good;
+  j.erase("rng");
+  expect_error(j, "rng");
+  j = good;
+  j["format"] = "other";
+  expect_error(j, "format");
+  j = good;
+  j["population"][2][0] = 100.0;
+  expect_error(j, "gene 0");
+  j = good;
+  j["config"]["selection"] = "roulette";
+  expect_error(j, "config.selection");
+  j = good;
+  j["config"]["mutation_probability"] = 2.0;
+  expect_error(j, "ga.mutation_probability");
+  j = good;
+  j["rng"]["words"][1] = "0x12";
+  expect_error(j, "rng.words");
+  j = good;
+  j["scores"][0] = "bad";
+  expect_error(j, "scores");
+}
+
+// The GA optimises: 50 generations on a sphere over the gene box get far below random search's start.
+TEST(GeneticAlgorithm, ImprovesOnSphere) {
+  GeneticAlgorithm ga = started(GaConfig{}, 3);
+  const double start = ga.best_score();
+  run_generations(ga, 50);
+  EXPECT_LT(ga.best_score(), 0.5 * start);
+  EXPECT_TRUE(ga.done());
+}
+
+}  // namespace
+}  // namespace privflock
