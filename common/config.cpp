@@ -339,6 +339,7 @@ void read_robot(const json& j, const std::string& path, RobotModel& m) {
   r.number("max_vertical_accel_mps2", m.max_vertical_accel_mps2);
   r.number("velocity_gain_per_s", m.velocity_gain_per_s);
   r.number("drag_per_s", m.drag_per_s);
+  r.boolean("drag_feedforward", m.drag_feedforward);
   r.finish();
 }
 
@@ -561,7 +562,8 @@ json to_json(const FlightConfig& f) {
         {"max_accel_mps2", m.max_accel_mps2},
         {"max_vertical_accel_mps2", m.max_vertical_accel_mps2},
         {"velocity_gain_per_s", m.velocity_gain_per_s},
-        {"drag_per_s", m.drag_per_s}}},
+        {"drag_per_s", m.drag_per_s},
+        {"drag_feedforward", m.drag_feedforward}}},
       {"noise",
        {{"observation_std_m", f.noise.observation_std_m},
         {"actuation_std_mps", f.noise.actuation_std_mps}}},

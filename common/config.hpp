@@ -47,6 +47,8 @@ struct RobotModel {
   double max_vertical_accel_mps2 = 6.3;  // max_vertical_accel_mps2, (0, 100]
   double velocity_gain_per_s = 4.0;      // velocity_gain_per_s, a = k (v_cmd - v), (0, 1000]
   double drag_per_s = 0.1;               // drag_per_s, linear drag F = -c m v, [0, 100]
+  bool drag_feedforward = true;          // drag_feedforward, the velocity controller adds c v_cmd
+                                         // to a, so it reaches v_cmd with no steady-state error
 };
 
 // flight.noise: Gaussian noise, seeded from the flight seed; off by default.
@@ -61,8 +63,8 @@ struct FlightConfig {
   TrajectoryKind trajectory = TrajectoryKind::sine;  // trajectory, "line"|"sine"|"chevron"
   TrajectoryShape trajectory_shape;        // trajectory_shape
   double climb_s = 3.0;                    // climb_s, climb to random altitudes, [0, 60]
-  double min_altitude_m = 2.0;             // min_altitude_m, [0.5, 1000]
-  double max_altitude_m = 4.0;             // max_altitude_m, [min_altitude_m, 1000]
+  double min_altitude_m = 6.0;             // min_altitude_m, [0.5, 1000]
+  double max_altitude_m = 12.0;            // max_altitude_m, [min_altitude_m, 1000]
   double random_velocity_s = 3.0;          // random_velocity_s, [0, 60]
   double random_velocity_mps = 0.5;        // random_velocity_mps, uniform in [-v, v]^3, [0, 10]
   double flocking_s = 180.0;               // flocking_s, [1, 3600]

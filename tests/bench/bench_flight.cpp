@@ -1,0 +1,111 @@
+// Flight simulation throughput: a full default flight (3 s climb, 3 s random
+// velocities, 180 s flocking, 240 Hz physics) with the hand-tuned controller
+// for N = 9, 25, 50, 100, against a bare Bullet world with the same bodies and
+// step count (no controllers, sampling or metrics). The `rtf` counter is the
+// real-time factor: simulated seconds per wall-clock second.
+//
+// Targets (one core): N = 9 at >= 2000x and within 1.25x of the bare world;
+// N = 100 at >= 150x.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "common/chromosome.hpp"
+#include "common/flight.hpp"
+#include "worker/formation.hpp"
+#include "worker/physics_world.hpp"
+#include "worker/simulator.hpp"
+
+namespace {
+
+using namespace privflock;
+
+FlightSpec default_spec(int robots) {
+  FlightSpec spec;
+  spec.flight.robots = robots;
+  spec.genes = hand_tuned_genes(0.0, 0.0);
+  spec.seed = 7;
+  return spec;
+}
+
+double flight_seconds(const FlightConfig& f) {
+  return f.climb_s + f.random_velocity_s + f.flocking_s;
+}
+
+void BM_Flight(benchmark::State& state) {
+  const FlightSpec spec = default_spec(static_cast<int>(state.range(0)));
+  double simulated = 0.0;
+  for (auto _ : state) {
+    const FlightResult r = simulate_flight(spec);
+    if (r.status != FlightStatus::ok) {
+      state.SkipWithError(r.error.c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(r.stats.alignment_mean);
+    simulated += flight_seconds(spec.flight);
+  }
+  state.counters["rtf"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+
+// As BM_Flight, but climbing to 8-12 m so that no robot scrapes the ground
+// (the reference's drones climbed 6-12 m after take-off): the flight's cost
+// without ground contacts, for the overhead ratio against the bare world.
+void BM_FlightHighAltitude(benchmark::State& state) {
+  FlightSpec spec = default_spec(static_cast<int>(state.range(0)));
+  spec.flight.min_altitude_m = 8.0;
+  spec.flight.max_altitude_m = 12.0;
+  double simulated = 0.0;
+  for (auto _ : state) {
+    const FlightResult r = simulate_flight(spec);
+    if (r.status != FlightStatus::ok) {
+      state.SkipWithError(r.error.c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(r.stats.alignment_mean);
+    simulated += flight_seconds(spec.flight);
+  }
+  state.counters["rtf"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+
+// The same bodies (lattice at 3 m altitude, moving at 1 m/s), the same number of
+// steps, gravity compensation re-applied every step, nothing else.
+void BM_BareWorld(benchmark::State& state) {
+  const FlightSpec spec = default_spec(static_cast<int>(state.range(0)));
+  const FlightConfig& f = spec.flight;
+  const long steps = static_cast<long>(flight_seconds(f) * f.physics_hz + 0.5);
+  std::vector<Vec3> start = lattice_formation(f.robots, f.lattice_spacing_m);
+  for (Vec3& p : start) p.z = 3.0;
+  const Vec3 hover{0.0, 0.0, f.robot.mass_kg * kGravityMps2};
+  double simulated = 0.0;
+  for (auto _ : state) {
+    PhysicsWorld world(f.robot, start, f.physics_hz);
+    for (int i = 0; i < f.robots; ++i) world.set_velocity(i, {1.0, 0.0, 0.0});
+    for (long s = 0; s < steps; ++s) {
+      for (int i = 0; i < f.robots; ++i) world.apply_force(i, hover);
+      world.step();
+    }
+    benchmark::DoNotOptimize(world.contact_onsets());
+    simulated += flight_seconds(f);
+  }
+  state.counters["rtf"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Flight)
+    ->Arg(9)
+    ->Arg(25)
+    ->Arg(50)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_FlightHighAltitude)->Arg(9)->Arg(100)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareWorld)
+    ->Arg(9)
+    ->Arg(25)
+    ->Arg(50)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+BENCHMARK_MAIN();

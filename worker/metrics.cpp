@@ -1,0 +1,124 @@
+#include "worker/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace privflock {
+
+double velocity_correlation(std::span<const Vec3> v, double epsilon) {
+  const double n = static_cast<double>(v.size());
+  Vec3 sum;
+  double self = 0.0;
+  for (const Vec3& vi : v) {
+    const Vec3 u = vi / (norm(vi) + epsilon);
+    sum += u;
+    self += norm2(u);
+  }
+  return (norm2(sum) - self) / (n * (n - 1.0));
+}
+
+double flock_speed(std::span<const Vec3> v) {
+  Vec3 sum;
+  for (const Vec3& vi : v) sum += vi;
+  return norm(sum / static_cast<double>(v.size()));
+}
+
+void nearest_neighbour_distances(std::span<const Vec3> p, std::span<double> out) {
+  const std::size_t n = p.size();
+  std::fill(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n),
+            std::numeric_limits<double>::infinity());
+  for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t b = a + 1; b < n; ++b) {
+      const double d2 = norm2(p[a] - p[b]);
+      out[a] = std::min(out[a], d2);
+      out[b] = std::min(out[b], d2);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) out[i] = std::sqrt(out[i]);
+}
+
+bool proximity_connected(std::span<const Vec3> p, double range_m, std::vector<int>& scratch) {
+  const int n = static_cast<int>(p.size());
+  if (n <= 1) return true;
+  // scratch[0, reached) is the BFS queue of reached robots; scratch[n + i] marks i.
+  scratch.assign(static_cast<std::size_t>(2 * n), 0);
+  const double r2 = range_m * range_m;
+  int reached = 1;
+  scratch[0] = 0;
+  scratch[n] = 1;
+  for (int head = 0; head < reached; ++head) {
+    const int a = scratch[head];
+    for (int b = 0; b < n; ++b) {
+      if (scratch[n + b] != 0) continue;
+      if (norm2(p[a] - p[b]) <= r2) {
+        scratch[n + b] = 1;
+        scratch[reached++] = b;
+      }
+    }
+  }
+  return reached == n;
+}
+
+MeanVar mean_var(std::span<const double> x) {
+  if (x.empty()) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {nan, nan};
+  }
+  double sum = 0.0;
+  for (double xi : x) sum += xi;
+  const double mean = sum / static_cast<double>(x.size());
+  double ss = 0.0;
+  for (double xi : x) ss += (xi - mean) * (xi - mean);
+  return {mean, ss / static_cast<double>(x.size())};
+}
+
+MetricsAccumulator::MetricsAccumulator(int robots, double sensing_range_m, int expected_samples,
+                                       double epsilon)
+    : robots_(robots),
+      range_m_(sensing_range_m),
+      epsilon_(epsilon),
+      nn_(static_cast<std::size_t>(robots)),
+      graph_scratch_(static_cast<std::size_t>(2 * robots)),
+      min_separation_m_(std::numeric_limits<double>::infinity()) {
+  const auto cap = static_cast<std::size_t>(std::max(expected_samples, 0));
+  for (auto* vec : {&alignment_, &speed_, &spacing_, &spacing_var_, &tracking_}) vec->reserve(cap);
+}
+
+void MetricsAccumulator::add_sample(std::span<const Vec3> p, std::span<const Vec3> v,
+                                    double tracking_error_m) {
+  const double phi = velocity_correlation(v, epsilon_);
+  if (!std::isnan(phi)) alignment_.push_back(phi);
+  speed_.push_back(flock_speed(v));
+  nearest_neighbour_distances(p, nn_);
+  const MeanVar nn = mean_var(nn_);
+  spacing_.push_back(nn.mean);
+  spacing_var_.push_back(nn.var);
+  for (double d : nn_) min_separation_m_ = std::min(min_separation_m_, d);
+  tracking_.push_back(tracking_error_m);
+  if (proximity_connected(p, range_m_, graph_scratch_)) ++connected_samples_;
+}
+
+FlightStats MetricsAccumulator::stats(int collisions) const {
+  FlightStats s;
+  const MeanVar ali = mean_var(alignment_);
+  const MeanVar speed = mean_var(speed_);
+  const MeanVar spacing = mean_var(spacing_);
+  const MeanVar spacing_var = mean_var(spacing_var_);
+  const MeanVar track = mean_var(tracking_);
+  s.alignment_mean = ali.mean;
+  s.alignment_var = ali.var;
+  s.speed_mean_mps = speed.mean;
+  s.speed_var = speed.var;
+  s.spacing_mean_m = spacing.mean;
+  s.spacing_var = spacing.var;
+  s.spacing_var_mean = spacing_var.mean;
+  s.tracking_error_mean_m = track.mean;
+  s.tracking_error_var = track.var;
+  s.collisions = collisions;
+  s.min_separation_m = samples() > 0 ? min_separation_m_ : std::numeric_limits<double>::quiet_NaN();
+  s.connected_fraction = samples() > 0 ? static_cast<double>(connected_samples_) / samples() : 0.0;
+  return s;
+}
+
+}  // namespace privflock

@@ -1,0 +1,256 @@
+#include "worker/physics_world.hpp"
+
+#include <BulletCollision/CollisionDispatch/btSimulationIslandManager.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+
+namespace privflock {
+
+namespace {
+
+constexpr int kGroundIndex = -2;  // user index of the ground; robots use their index
+
+// A dispatcher that knows the height above which robot-ground pairs cannot touch.
+class RobotDispatcher : public btCollisionDispatcher {
+ public:
+  RobotDispatcher(btCollisionConfiguration* cfg, double skip_above_z)
+      : btCollisionDispatcher(cfg), skip_above_z_(skip_above_z) {}
+  double skip_above_z() const { return skip_above_z_; }
+
+ private:
+  double skip_above_z_;
+};
+
+// Skips the narrow phase for a robot well above the ground, freeing any
+// algorithm (and manifold) left from when it was near; otherwise Bullet's default.
+void near_callback(btBroadphasePair& pair, btCollisionDispatcher& dispatcher,
+                   const btDispatcherInfo& info) {
+  auto* o0 = static_cast<btCollisionObject*>(pair.m_pProxy0->m_clientObject);
+  auto* o1 = static_cast<btCollisionObject*>(pair.m_pProxy1->m_clientObject);
+  const btCollisionObject* robot = nullptr;
+  if (o0->getUserIndex() == kGroundIndex) robot = o1;
+  if (o1->getUserIndex() == kGroundIndex) robot = o0;
+  if (robot != nullptr) {
+    const auto& rd = static_cast<const RobotDispatcher&>(dispatcher);
+    if (robot->getWorldTransform().getOrigin().z() > rd.skip_above_z()) {
+      if (pair.m_algorithm != nullptr) {
+        pair.m_algorithm->~btCollisionAlgorithm();
+        dispatcher.freeCollisionAlgorithm(pair.m_algorithm);
+        pair.m_algorithm = nullptr;
+      }
+      return;
+    }
+  }
+  btCollisionDispatcher::defaultNearCallback(pair, dispatcher, info);
+}
+
+btVector3 bt(const Vec3& v) { return {v.x, v.y, v.z}; }
+
+// Debian builds Bullet with its profiler on: every internal zone reads the
+// clock. Replace the zone hooks with no-ops once per process (they only feed
+// Bullet's own profiling reports, never the simulation).
+void no_profile_enter(const char*) {}
+void no_profile_leave() {}
+void disable_bullet_profiler() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    btSetCustomEnterProfileZoneFunc(&no_profile_enter);
+    btSetCustomLeaveProfileZoneFunc(&no_profile_leave);
+  });
+}
+
+// A dynamics world for bodies that never rotate (angular factor 0, so their
+// angular velocity stays exactly zero and their basis the identity) and never
+// use CCD or damping. It replaces Bullet's per-body transform integration,
+// which spends most of a step on quaternion algebra that leaves the rotation
+// unchanged, with the translation alone: x += v dt, the same arithmetic Bullet
+// applies to the origin. Everything else (collision detection, contact
+// solving, velocity integration in the solver) is Bullet's own.
+class TranslationalWorld : public btDiscreteDynamicsWorld {
+ public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+
+ protected:
+  // Bullet: damping (zero here), then the predicted (interpolation) transform.
+  void predictUnconstraintMotion(btScalar dt) override {
+    for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i) {
+      btRigidBody* body = m_nonStaticRigidBodies[i];
+      if (body->isStaticOrKinematicObject()) continue;
+      btTransform& predicted = body->getInterpolationWorldTransform();
+      predicted.setBasis(body->getWorldTransform().getBasis());
+      predicted.setOrigin(body->getWorldTransform().getOrigin() + body->getLinearVelocity() * dt);
+    }
+  }
+
+  // Bullet only builds predictive contacts for CCD, which is off.
+  void createPredictiveContacts(btScalar) override {
+    for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i)
+      m_nonStaticRigidBodies[i]->setHitFraction(1.0);
+  }
+
+  // Bullet: proceedToTransform(predictIntegratedTransform(dt)); the inertia
+  // tensor update inside it is skipped because the basis never changes.
+  void integrateTransforms(btScalar dt) override {
+    for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i) {
+      btRigidBody* body = m_nonStaticRigidBodies[i];
+      body->setHitFraction(1.0);
+      if (!body->isActive() || body->isStaticOrKinematicObject()) continue;
+      btTransform next = body->getWorldTransform();
+      next.setOrigin(next.getOrigin() + body->getLinearVelocity() * dt);
+      body->setInterpolationWorldTransform(next);
+      body->setInterpolationLinearVelocity(body->getLinearVelocity());
+      body->setInterpolationAngularVelocity(body->getAngularVelocity());
+      body->setWorldTransform(next);
+    }
+  }
+};
+
+// Bullet's default pools (4096 manifolds and algorithms) cost more to set up
+// than a small flock ever uses; size them to the flock (Bullet falls back to the
+// heap if a pool runs out).
+btDefaultCollisionConstructionInfo pool_sizes(int robots) {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 4 * robots + 64;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 4 * robots + 64;
+  return info;
+}
+
+}  // namespace
+
+struct PhysicsWorld::Impl {
+  btDefaultCollisionConfiguration config;
+  RobotDispatcher dispatcher;
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  TranslationalWorld world;
+  btSphereShape sphere;
+  btStaticPlaneShape plane;
+  std::unique_ptr<btRigidBody> ground;
+  std::vector<std::unique_ptr<btRigidBody>> bodies;
+
+  Impl(int robots, double radius, double skip_above_z)
+      : config(pool_sizes(robots)),
+        dispatcher(&config, skip_above_z),
+        world(&dispatcher, &broadphase, &solver, &config),
+        sphere(radius),
+        plane(btVector3(0, 0, 1), 0) {}
+
+  ~Impl() {
+    for (auto it = bodies.rbegin(); it != bodies.rend(); ++it) world.removeRigidBody(it->get());
+    if (ground) world.removeRigidBody(ground.get());
+  }
+};
+
+PhysicsWorld::PhysicsWorld(const RobotModel& robot, std::span<const Vec3> initial_positions,
+                           double physics_hz)
+    : dt_s_(1.0 / physics_hz) {
+  disable_bullet_profiler();
+  // A robot cannot reach the ground within a few steps from above this height.
+  const double reach_m = std::max(0.25, 4.0 * robot.max_speed_mps * dt_s_);
+  impl_ = std::make_unique<Impl>(static_cast<int>(initial_positions.size()), robot.radius_m,
+                                 robot.radius_m + reach_m);
+  TranslationalWorld& w = impl_->world;
+  impl_->dispatcher.setNearCallback(&near_callback);
+  w.setGravity(btVector3(0, 0, -kGravityMps2));
+  w.getDispatchInfo().m_deterministicOverlappingPairs = true;
+  w.getDispatchInfo().m_useContinuous = false;  // no CCD
+  w.setForceUpdateAllAabbs(false);              // robots never sleep; the ground never moves
+  w.getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+  w.getSimulationIslandManager()->setSplitIslands(false);  // one solver batch per step
+
+  {
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, &impl_->plane);
+    impl_->ground = std::make_unique<btRigidBody>(info);
+    impl_->ground->setUserIndex(kGroundIndex);
+    w.addRigidBody(impl_->ground.get());
+  }
+  btVector3 inertia(0, 0, 0);
+  impl_->sphere.calculateLocalInertia(robot.mass_kg, inertia);
+  const int n = static_cast<int>(initial_positions.size());
+  impl_->bodies.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    btRigidBody::btRigidBodyConstructionInfo info(robot.mass_kg, nullptr, &impl_->sphere, inertia);
+    info.m_startWorldTransform.setIdentity();
+    info.m_startWorldTransform.setOrigin(bt(initial_positions[i]));
+    info.m_restitution = 0.0;
+    info.m_friction = 0.0;  // a hovering robot does not grip what it touches
+    auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex(i);
+    body->setAngularFactor(0.0);
+    body->setFlags(body->getFlags() & ~BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);  // no rotation
+    body->setActivationState(DISABLE_DEACTIVATION);
+    w.addRigidBody(body.get());
+    impl_->bodies.push_back(std::move(body));
+  }
+  pair_seen_step_.assign(
+      static_cast<std::size_t>(n) * static_cast<std::size_t>(n > 0 ? n - 1 : 0) / 2, -2);
+  active_.reserve(64);
+  active_next_.reserve(64);
+}
+
+PhysicsWorld::~PhysicsWorld() = default;
+
+int PhysicsWorld::robots() const { return static_cast<int>(impl_->bodies.size()); }
+
+void PhysicsWorld::read_state(std::span<Vec3> p, std::span<Vec3> v) const {
+  const auto& bodies = impl_->bodies;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const btVector3& pos = bodies[i]->getWorldTransform().getOrigin();
+    const btVector3& vel = bodies[i]->getLinearVelocity();
+    p[i] = {pos.x(), pos.y(), pos.z()};
+    v[i] = {vel.x(), vel.y(), vel.z()};
+  }
+}
+
+void PhysicsWorld::set_velocity(int i, const Vec3& v_W) {
+  impl_->bodies[static_cast<std::size_t>(i)]->setLinearVelocity(bt(v_W));
+}
+
+void PhysicsWorld::apply_force(int i, const Vec3& f_W) {
+  impl_->bodies[static_cast<std::size_t>(i)]->applyCentralForce(bt(f_W));
+}
+
+void PhysicsWorld::step() {
+  impl_->world.stepSimulation(dt_s_, 0, dt_s_);
+  ++step_;
+  update_contacts();
+}
+
+std::size_t PhysicsWorld::pair_index(int a, int b) const {
+  if (a > b) std::swap(a, b);
+  const auto n = static_cast<std::size_t>(robots());
+  const auto ua = static_cast<std::size_t>(a);
+  const auto ub = static_cast<std::size_t>(b);
+  return ua * n - ua * (ua + 1) / 2 + (ub - ua - 1);
+}
+
+void PhysicsWorld::update_contacts() {
+  btCollisionDispatcher& d = impl_->dispatcher;
+  active_next_.clear();
+  const int manifolds = d.getNumManifolds();
+  for (int m = 0; m < manifolds; ++m) {
+    const btPersistentManifold* mf = d.getManifoldByIndexInternal(m);
+    const int points = mf->getNumContacts();
+    if (points == 0) continue;
+    const int a = mf->getBody0()->getUserIndex();
+    const int b = mf->getBody1()->getUserIndex();
+    if (a < 0 || b < 0 || a == b) continue;
+    const std::size_t idx = pair_index(a, b);
+    long& seen = pair_seen_step_[idx];
+    if (seen == step_) continue;  // already handled this step
+    if (seen != step_ - 1) {      // not in contact before: needs a penetrating point
+      bool penetrating = false;
+      for (int k = 0; k < points; ++k) penetrating |= mf->getContactPoint(k).getDistance() <= 0.0;
+      if (!penetrating) continue;
+      ++onsets_;
+    }
+    seen = step_;
+    active_next_.push_back(idx);
+  }
+  active_.swap(active_next_);
+}
+
+}  // namespace privflock
