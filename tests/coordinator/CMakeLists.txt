@@ -12,3 +12,13 @@ else()
   message(STATUS "pagmo not found: test_ga_pagmo is registered as a skipped test")
   privflock_add_gtest(test_ga_pagmo SOURCES test_ga_pagmo_skip.cpp LIBS)
 endif()
+
+# Discriminator: layers, network, trainer, files, and the PyTorch comparison.
+privflock_add_gtest(test_discriminator
+  SOURCES
+    test_nn_layers.cpp
+    test_discriminator_net.cpp
+    test_discriminator_alloc.cpp
+    test_discriminator_files.cpp
+    test_discriminator_torch.cpp
+  LIBS privflock_coordinator)
