@@ -1,14 +1,20 @@
 # privflock_coordinator: discriminator (CNN, trainer), GA, evaluators, run loop.
 add_library(privflock_coordinator STATIC
+  adversary.cpp
   batchnorm2d.cpp
+  checkpoint_file.cpp
   conv2d.cpp
   cross_entropy.cpp
   discriminator_net.cpp
   elementwise.cpp
   ga.cpp
   linear.cpp
+  local_evaluator.cpp
   max_pool.cpp
   npy.cpp
+  progress_display.cpp
+  run_directory.cpp
+  run_loop.cpp
   sgd.cpp
   tensor_file.cpp
   trainer.cpp
@@ -23,3 +29,6 @@ target_link_libraries(privflock_coordinator PUBLIC privflock_common privflock_wo
 # PUBLIC so every translation unit instantiating Eigen sees the same value.
 target_compile_definitions(privflock_coordinator PUBLIC EIGEN_STACK_ALLOCATION_LIMIT=1048576)
 
+# flock-coordinator: the run loop as a process.
+add_executable(flock-coordinator flock_coordinator.cpp)
+target_link_libraries(flock-coordinator PRIVATE privflock_coordinator CLI11::CLI11)

@@ -1,16 +1,13 @@
 #!/usr/bin/env bash
-# `make demo`: one flight of each trajectory class with the hand-tuned
-# controller on the quick experiment, printing each flight's metrics and F.
+# `make demo`: a small co-optimisation on this machine (deploy/experiments/quick.json:
+# 30 pretraining flights, then 10 generations of 10 flights of 9 robots), printing
+# where its run directory is and its champions' scores.
 set -euo pipefail
 build="${1:-build}"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-sim="$build/tools/flock-sim"
-[ -x "$sim" ] || { echo "demo: $sim not built (run make build)" >&2; exit 1; }
-out="${PRIVFLOCK_DEMO_OUT:-$here/runs/demo}"
-mkdir -p "$out"
-for traj in line sine chevron; do
-  echo "== $traj: one hand-tuned 9-robot flight (deploy/experiments/quick.json)"
-  "$sim" --experiment "$here/deploy/experiments/quick.json" --hand-tuned --trajectory "$traj" \
-         --seed 1 --csv "$out/$traj.csv" | tee "$out/$traj.json"
-done
-echo "demo: trajectories and metrics written to $out"
+coordinator="$build/coordinator/flock-coordinator"
+[ -x "$coordinator" ] || { echo "demo: $coordinator not built (run make build)" >&2; exit 1; }
+out="${PRIVFLOCK_DEMO_OUT:-$here/runs/demo-$(date +%Y%m%d-%H%M%S)}"
+echo "demo: co-optimising on deploy/experiments/quick.json into $out"
+"$coordinator" "$here/deploy/experiments/quick.json" --out "$out"
+echo "demo: per-generation records in $out/generations.jsonl, champion trajectories in $out/champions/"

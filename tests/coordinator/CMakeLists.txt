@@ -13,6 +13,9 @@ else()
   privflock_add_gtest(test_ga_pagmo SOURCES test_ga_pagmo_skip.cpp LIBS)
 endif()
 
+# The run loop in-process (short runs on tests/data/tiny.json).
+privflock_add_gtest(test_run_loop SOURCES test_run_loop.cpp LIBS privflock_coordinator)
+
 # Discriminator: layers, network, trainer, files, and the PyTorch comparison.
 privflock_add_gtest(test_discriminator
   SOURCES

@@ -1,1 +1,11 @@
-# Process-level integration tests (real processes, private network namespace).
+# Process-level integration tests: real processes (flock-coordinator,
+# flock-worker), run by ctest inside the private network namespace that
+# `make test` creates.
+
+add_test(NAME coordinator_resume
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_resume.sh $<TARGET_FILE:flock-coordinator>
+          ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
+add_test(NAME coordinator_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_cli.sh $<TARGET_FILE:flock-coordinator>)
+set_tests_properties(coordinator_resume coordinator_cli PROPERTIES TIMEOUT 300)
+

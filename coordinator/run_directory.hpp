@@ -1,0 +1,57 @@
+// The run directory (DESIGN.md "Run directory"):
+//   experiment.json     resolved experiment, every key
+//   flights.jsonl       one line per flight (appended, synced)
+//   generations.jsonl   one line per generation; deterministic content only
+//   timings.jsonl       one line per generation: wall-clock timings
+//   pretrain.json       pretraining report
+//   discriminator.bin   the current discriminator weights
+//   checkpoint/state.ckpt  the last checkpoint (atomic)
+//   champions/*.csv     full-rate re-simulations of the champions
+//   summary.json        written at the end
+// Timings live apart from generations.jsonl so that two runs of one experiment
+// produce byte-identical generations.jsonl files.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "common/atomic_file.hpp"
+
+namespace privflock {
+
+// Byte sizes of the append logs when a checkpoint was taken.
+struct LogOffsets {
+  std::int64_t flights = 0;
+  std::int64_t generations = 0;
+  std::int64_t timings = 0;
+};
+
+class RunDirectory {
+ public:
+  // Creates `dir` (and champions/, checkpoint/) if needed and opens the logs.
+  // With `resume_offsets`, the logs are cut back to them first. Throws
+  // std::runtime_error naming the path on any I/O failure.
+  RunDirectory(std::string dir, const LogOffsets* resume_offsets);
+
+  const std::string& dir() const { return dir_; }
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+  std::string checkpoint_path() const { return path("checkpoint/state.ckpt"); }
+
+  void append_flight(const nlohmann::json& line) { flights_->append(line.dump()); }
+  void append_generation(const nlohmann::json& line) { generations_->append(line.dump()); }
+  void append_timing(const nlohmann::json& line) { timings_->append(line.dump()); }
+  LogOffsets offsets() const { return {flights_->size(), generations_->size(), timings_->size()}; }
+
+  // Atomic whole-file writes relative to the run directory.
+  void write_json(const std::string& name, const nlohmann::json& j) const;
+  void write_bytes(const std::string& name, const std::string& bytes) const;
+
+ private:
+  std::string dir_;
+  std::unique_ptr<AppendLog> flights_, generations_, timings_;
+};
+
+}  // namespace privflock
