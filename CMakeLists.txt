@@ -25,6 +25,21 @@ option(PRIVFLOCK_BUILD_BENCH "Build Google Benchmark programs" ON)
 # every machine: no -ffast-math, no FMA contraction chosen per machine.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
 
+# Instruction set. The default builds for any x86-64 (SSE2) and is bit-for-bit
+# reproducible. -DPRIVFLOCK_ARCH=x86-64-v3 (AVX2, FMA) trains the
+# discriminator about twice as fast, but Eigen's AVX kernels then round
+# differently depending on where buffers happen to be aligned, so the
+# discriminator (and a run's records) are no longer bit-reproducible from run
+# to run. Use it for throughput experiments only.
+set(PRIVFLOCK_ARCH "baseline" CACHE STRING "Instruction set: baseline or x86-64-v3 (not bit-reproducible)")
+set_property(CACHE PRIVFLOCK_ARCH PROPERTY STRINGS baseline x86-64-v3)
+if(PRIVFLOCK_ARCH STREQUAL "x86-64-v3")
+  add_compile_options(-march=x86-64-v3)
+  message(WARNING "privflock: PRIVFLOCK_ARCH=x86-64-v3: the discriminator is not bit-reproducible in this build")
+elseif(NOT PRIVFLOCK_ARCH STREQUAL "baseline")
+  message(FATAL_ERROR "PRIVFLOCK_ARCH must be baseline or x86-64-v3, got ${PRIVFLOCK_ARCH}")
+endif()
+
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
