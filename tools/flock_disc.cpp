@@ -25,6 +25,7 @@
 #include "common/chromosome.hpp"
 #include "common/config.hpp"
 #include "common/objective.hpp"
+#include "coordinator/local_evaluator.hpp"
 #include "coordinator/npy.hpp"
 #include "coordinator/trainer.hpp"
 #include "coordinator/weights_file.hpp"
@@ -159,6 +160,7 @@ struct CollectArgs {
   std::string experiment, out_windows, out_labels;
   int flights = 1;
   bool hand_tuned = false;
+  int threads = 0;  // 0 = one per core
 };
 
 // Flights for a discriminator data set: flight k flies trajectory
@@ -172,9 +174,13 @@ int cmd_collect(const CollectArgs& a) {
   WindowSet all;
   all.samples = C;
   all.robots = e.flight.robots;
+  std::vector<EvalTask> tasks;
   for (int k = 0; k < a.flights; ++k) {
     Rng rng(derive_seed(e.seed, {kCollectTag, static_cast<std::uint64_t>(k), 1}));
-    FlightSpec spec;
+    EvalTask t;
+    t.task_id = static_cast<std::uint64_t>(k);
+    t.index = k;
+    FlightSpec& spec = t.spec;
     spec.flight = e.flight;
     spec.flight.trajectory = e.pretrain.trajectories[k % e.pretrain.trajectories.size()];
     if (a.hand_tuned) {
@@ -187,13 +193,23 @@ int cmd_collect(const CollectArgs& a) {
     }
     spec.observation_hz = e.discriminator.rate_hz;
     spec.seed = derive_seed(e.seed, {kCollectTag, static_cast<std::uint64_t>(k)});
-    const FlightResult r = simulate_flight(spec);
+    tasks.push_back(std::move(t));
+  }
+  // All cores; the windows are then gathered in flight order, so the output
+  // does not depend on the thread count.
+  LocalEvaluator evaluator(a.threads);
+  const auto outcomes = evaluator.evaluate(tasks, [](const EvalOutcome& o, std::size_t done, std::size_t total) {
+    std::cerr << "\rcollect: " << done << "/" << total << " flights" << (done == total ? "\n" : "") << std::flush;
+    (void)o;
+  });
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    const FlightResult& r = outcomes[k].result;
     const auto w = make_windows(r, C);
     all.data.insert(all.data.end(), w.data.begin(), w.data.end());
     all.labels.insert(all.labels.end(), w.labels.begin(), w.labels.end());
     json line = {{"flight", k},
                  {"status", r.status == FlightStatus::ok ? "ok" : "error"},
-                 {"trajectory", to_string(spec.flight.trajectory)},
+                 {"trajectory", to_string(tasks[k].spec.flight.trajectory)},
                  {"leader", r.leader_id},
                  {"windows", w.count()}};
     if (r.status == FlightStatus::ok) {
@@ -258,6 +274,7 @@ int main(int argc, char** argv) {
   collect->add_flag("--hand-tuned", ca.hand_tuned, "Fly the paper's hand-tuned controller (random leader position)");
   collect->add_option("--out-windows", ca.out_windows, "Output windows .npy")->required();
   collect->add_option("--out-labels", ca.out_labels, "Output labels .npy")->required();
+  collect->add_option("--threads", ca.threads, "Flights in parallel (default: one per core)")->check(CLI::Range(0, 4096));
 
   CLI11_PARSE(app, argc, argv);
   try {
