@@ -23,7 +23,7 @@ test: build
 	tests/netns-run.sh ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600
 
 demo: build
-	tools/demo.sh $(BUILD)
+	tests/netns-run.sh tools/demo.sh $(BUILD)
 
 bench: build
 	tests/netns-run.sh tests/bench/run-all.sh $(BUILD)

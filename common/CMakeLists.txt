@@ -6,6 +6,7 @@ add_library(privflock_common STATIC
   objective.cpp
   wire.cpp
   atomic_file.cpp
+  dds.cpp
 )
 target_include_directories(privflock_common PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(privflock_common PUBLIC privflock_idl nlohmann_json::nlohmann_json spdlog::spdlog)
+target_link_libraries(privflock_common PUBLIC privflock_idl fastrtps nlohmann_json::nlohmann_json spdlog::spdlog)

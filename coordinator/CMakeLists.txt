@@ -5,6 +5,7 @@ add_library(privflock_coordinator STATIC
   checkpoint_file.cpp
   conv2d.cpp
   cross_entropy.cpp
+  dds_evaluator.cpp
   discriminator_net.cpp
   elementwise.cpp
   ga.cpp
@@ -12,6 +13,7 @@ add_library(privflock_coordinator STATIC
   local_evaluator.cpp
   max_pool.cpp
   npy.cpp
+  progress_publisher.cpp
   progress_display.cpp
   run_directory.cpp
   run_loop.cpp
@@ -20,6 +22,7 @@ add_library(privflock_coordinator STATIC
   trainer.cpp
   weights_file.cpp
   windows.cpp
+  worker_spawner.cpp
 )
 target_include_directories(privflock_coordinator PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(privflock_coordinator PUBLIC privflock_common privflock_worker Eigen3::Eigen)

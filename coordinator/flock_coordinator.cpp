@@ -10,6 +10,8 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -17,11 +19,16 @@
 
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
+#include "common/dds.hpp"
 #include "coordinator/checkpoint_file.hpp"
+#include "coordinator/dds_evaluator.hpp"
 #include "coordinator/local_evaluator.hpp"
+#include "coordinator/progress_publisher.hpp"
 #include "coordinator/progress_display.hpp"
 #include "coordinator/run_directory.hpp"
 #include "coordinator/run_loop.hpp"
+#include "coordinator/worker_spawner.hpp"
+#include "worker/simulator.hpp"
 
 namespace fs = std::filesystem;
 using namespace privflock;
@@ -76,6 +83,49 @@ class SignalStopper {
   std::atomic<Evaluator*> evaluator_{nullptr};
 };
 
+// The run's id on DDS: the run directory's name and a hash of its absolute
+// path, so a resumed run keeps its id and two directories never share one.
+std::string run_id_for(const std::string& dir) {
+  const fs::path abs = fs::absolute(dir).lexically_normal();
+  std::string name = abs.filename().string();
+  if (name.empty()) name = "run";
+  for (char& c : name)
+    if (c == '\'' || c == '"') c = '_';
+  return name + "-" + fnv1a_hex(abs.string()).substr(0, 8);
+}
+
+idl::RunPhase phase_of(const std::string& phase) {
+  if (phase == "pretrain") return idl::PHASE_PRETRAINING;
+  if (phase == "gen") return idl::PHASE_EVOLVING;
+  if (phase == "done") return idl::PHASE_DONE;
+  return idl::PHASE_STARTING;
+}
+
+idl::RunProgress to_progress(const RunStatus& st, const Experiment& exp, const std::string& host) {
+  const ProgressSnapshot& p = st.snapshot;
+  idl::RunProgress r;
+  r.experiment_name(exp.name);
+  r.phase(phase_of(p.phase));
+  r.generation(static_cast<std::uint32_t>(p.generation));
+  r.generations_total(static_cast<std::uint32_t>(p.generations_total));
+  r.batch_done(static_cast<std::uint32_t>(p.batch_done));
+  r.batch_total(static_cast<std::uint32_t>(p.batch_total));
+  r.flights_done(p.flights_done);
+  r.flights_total(p.flights_total);
+  r.flights_failed(st.flights_failed);
+  r.flights_per_s(st.flights_per_s);
+  r.best_flocking_loss(p.best_flocking);
+  r.best_genetic_loss(p.best_genetic);
+  r.best_privacy_loss(st.best_privacy);
+  r.discriminator_loss(st.discriminator_loss);
+  r.discriminator_accuracy(p.accuracy);
+  r.eta_s(p.eta_s);
+  r.coordinator_host(host);
+  r.best_flocking_history(st.best_flocking_history);
+  r.best_genetic_history(st.best_genetic_history);
+  return r;
+}
+
 std::string fmt_score(const nlohmann::json& j, const char* key) {
   if (!j.is_object() || !j.contains(key) || j[key].is_null()) return "-";
   char buf[32];
@@ -103,6 +153,28 @@ int main(int argc, char** argv) {
   app.add_option("--local-threads", local_threads,
                  "Flights run in-process on this many threads (default: one per core)")
       ->check(CLI::Range(0, 4096));
+  bool use_workers = false;
+  int spawn_workers = 0, worker_slots = 1;
+  std::optional<int> domain;
+  std::string profile, worker_exe;
+  auto* workers_flag = app.add_flag(
+      "--workers", use_workers,
+      "Run flights on the flock-worker pool of the DDS domain (waits, saying so, while no worker is there)");
+  app.add_option("--spawn-workers", spawn_workers,
+                 "Start N local flock-worker processes (loopback-only transports unless --profile) and run on "
+                 "them over DDS; they are stopped at the end. Implies --workers")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--worker-slots", worker_slots, "Slots (threads) of each spawned worker (default 1)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--domain", domain,
+                 "DDS domain (default: FLOCK_DOMAIN, else the experiment's cluster.domain, 73)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--profile", profile,
+                 "Fast DDS XML profiles file (default: the experiment's cluster.profile, else "
+                 "FASTRTPS_DEFAULT_PROFILES_FILE, else loopback-only transports)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--worker-exe", worker_exe, "flock-worker executable for --spawn-workers (default: next to this one)");
+  (void)workers_flag;
   app.add_option("--log-level", log_level, "Log level: trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.get_formatter()->column_width(28);
@@ -145,9 +217,56 @@ int main(int argc, char** argv) {
     }
     // A fresh run, or a resume, cuts the logs back to what the checkpoint covers.
     RunDirectory run_dir(dir, &offsets);
-    LocalEvaluator evaluator(local_threads);
+    const bool dds_mode = use_workers || spawn_workers > 0;
+    std::unique_ptr<WorkerSpawner> spawner;
+    std::unique_ptr<Evaluator> evaluator_owner;
+    std::unique_ptr<ProgressPublisher> publisher;
+    DdsEvaluator* dds_evaluator = nullptr;
+    const std::string run_id = run_id_for(dir);
+    if (dds_mode) {
+      privflock::dds::ParticipantSettings ps;
+      ps.domain = privflock::dds::resolve_domain(domain, exp.cluster.domain);
+      ps.profile = profile.empty() ? exp.cluster.profile : profile;
+      ps.lease_s = exp.cluster.lease_s;
+      ps.name = "flock-coordinator " + run_id;
+      if (spawn_workers > 0) {
+        SpawnSettings ss;
+        ss.executable = worker_exe.empty() ? find_worker_executable() : worker_exe;
+        ss.count = spawn_workers;
+        ss.slots = worker_slots;
+        ss.domain = ps.domain;
+        ss.profile = ps.profile;
+        ss.lease_s = exp.cluster.lease_s;
+        ss.name_prefix = "local-" + std::to_string(::getpid());
+        ss.log_dir = dir + "/workers";
+        spawner = std::make_unique<WorkerSpawner>(ss);
+      }
+      auto pool = std::make_unique<DdsEvaluator>(
+          ps, run_id, exp.cluster, [](const FlightSpec& spec) {
+            try {
+              return make_schedule(spec).observation_samples;
+            } catch (const ConfigError&) {
+              return -1;  // the worker reports the bad spec as an error result
+            }
+          });
+      dds_evaluator = pool.get();
+      publisher = std::make_unique<ProgressPublisher>(pool->participant(), run_id);
+      evaluator_owner = std::move(pool);
+      spdlog::info("run id {} on DDS domain {}", run_id, ps.domain);
+    } else {
+      evaluator_owner = std::make_unique<LocalEvaluator>(local_threads);
+    }
+    Evaluator& evaluator = *evaluator_owner;
     ProgressDisplay display(ProgressDisplay::stderr_is_tty());
     RunLoop loop(exp, run_dir, evaluator, display);
+    char hostname[256] = {};
+    ::gethostname(hostname, sizeof hostname - 1);
+    if (publisher) {
+      loop.add_status_listener([&, host = std::string(hostname)](const RunStatus& st) {
+        publisher->publish(to_progress(st, exp, host));
+      });
+    }
+    if (dds_evaluator && spawner) dds_evaluator->wait_for_workers(std::chrono::seconds(30), spawn_workers);
     if (checkpoint) {
       loop.restore(*checkpoint);
       spdlog::info("resuming {} from its last checkpoint (stage {})", dir,
@@ -166,6 +285,19 @@ int main(int argc, char** argv) {
       return 130;
     }
     stopper.attach(nullptr);
+    if (publisher) {
+      RunStatus done;
+      done.snapshot.phase = "done";
+      done.snapshot.generation = exp.ga.generations;
+      done.snapshot.generations_total = exp.ga.generations;
+      done.snapshot.flights_done = summary.value("flights_done", 0ull);
+      done.snapshot.flights_total = done.snapshot.flights_done;
+      done.snapshot.best_flocking = summary["champion_min_F"].is_object() ? summary["champion_min_F"].value("F", 0.0) : 0.0;
+      done.snapshot.best_genetic = summary["champion_min_Y"].is_object() ? summary["champion_min_Y"].value("Y", 0.0) : 0.0;
+      done.snapshot.accuracy = summary["discriminator"].value("accuracy", 0.0);
+      done.snapshot.eta_s = 0;
+      publisher->publish(to_progress(done, exp, hostname));
+    }
     std::cout << "run directory: " << dir << "\n"
               << "champion (min F): F " << fmt_score(summary["champion_min_F"], "F") << ", P "
               << fmt_score(summary["champion_min_F"], "P") << ", Y " << fmt_score(summary["champion_min_F"], "Y")

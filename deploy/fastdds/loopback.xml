@@ -11,6 +11,8 @@
     <transport_descriptor>
       <transport_id>privflock_udp_loopback</transport_id>
       <type>UDPv4</type>
+      <!-- unicast discovery reaches participant ids 0..63 on this host -->
+      <maxInitialPeersRange>64</maxInitialPeersRange>
       <interfaceWhiteList>
         <address>127.0.0.1</address>
       </interfaceWhiteList>
@@ -18,6 +20,9 @@
     <transport_descriptor>
       <transport_id>privflock_shm</transport_id>
       <type>SHM</type>
+      <!-- 16 MiB instead of 512 KiB: the default holds only ~19 results of 26 KB,
+           and a burst from a many-slot worker stalled delivery (bench_dds ingest). -->
+      <segment_size>16777216</segment_size>
     </transport_descriptor>
   </transport_descriptors>
 

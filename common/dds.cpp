@@ -1,0 +1,275 @@
+#include "common/dds.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <privflock_idl/flightPubSubTypes.h>
+#include <privflock_idl/flightTypeObject.h>
+#include <privflock_idl/statusPubSubTypes.h>
+#include <privflock_idl/statusTypeObject.h>
+#include <spdlog/spdlog.h>
+
+namespace privflock::dds {
+
+namespace {
+
+void unlimited_limits(fdds::ResourceLimitsQosPolicy& limits) {
+  // 0 = unlimited in 2.9.1 for all three (FASTDDS.md "Keys, history, resource limits").
+  limits.max_instances = 0;
+  limits.max_samples = 0;
+  limits.max_samples_per_instance = 0;
+}
+
+constexpr std::uint32_t kShmSegmentBytes = 16u << 20;
+
+bool is_state_topic(TopicKind kind) { return kind == TopicKind::workers || kind == TopicKind::progress; }
+
+std::string canonical_or_same(const std::string& path) {
+  std::error_code ec;
+  auto c = std::filesystem::weakly_canonical(path, ec);
+  return ec ? path : c.string();
+}
+
+void register_type_objects() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    ::registerflightTypes();
+    ::registerstatusTypes();
+  });
+}
+
+// Built-in loopback-only transports (ClusterConfig::profile == ""): SHM plus
+// UDPv4 bound to 127.0.0.1, unicast discovery to 127.0.0.1.
+constexpr std::uint32_t kLoopbackPeersRange = 64;
+
+void apply_loopback(fdds::DomainParticipantQos& qos) {
+  using namespace eprosima::fastdds::rtps;
+  using eprosima::fastrtps::rtps::IPLocator;
+  using eprosima::fastrtps::rtps::Locator_t;
+  auto udp = std::make_shared<UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList = {"127.0.0.1"};
+  // An initial peer without a port reaches participant ids 0..range-1 on this
+  // host; the default range (4) is too small for a coordinator, a monitor and
+  // several local workers on one domain.
+  udp->maxInitialPeersRange = kLoopbackPeersRange;
+  auto shm = std::make_shared<SharedMemTransportDescriptor>();
+  // The default 512 KiB segment holds only ~19 results of 26 KB: a burst from a
+  // many-slot worker overflowed it and stalled delivery (bench_dds ingest).
+  shm->segment_size(kShmSegmentBytes);
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.clear();
+  qos.transport().user_transports.push_back(shm);
+  qos.transport().user_transports.push_back(udp);
+  auto& builtin = qos.wire_protocol().builtin;
+  Locator_t local;
+  IPLocator::setIPv4(local, 127, 0, 0, 1);
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(local);
+  builtin.initialPeersList.clear();
+  builtin.initialPeersList.push_back(local);
+}
+
+// The participant profile of an XML profiles file marked is_default_profile="true",
+// else its first participant profile, else "".
+std::string default_participant_profile(const std::string& path) {
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  static const std::regex tag(R"(<participant\b[^>]*>)");
+  static const std::regex name(R"re(profile_name\s*=\s*"([^"]*)")re");
+  static const std::regex is_default(R"re(is_default_profile\s*=\s*"true")re");
+  std::string first;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator(); ++it) {
+    const std::string t = it->str();
+    std::smatch m;
+    if (!std::regex_search(t, m, name)) continue;
+    if (std::regex_search(t, is_default)) return m[1];
+    if (first.empty()) first = m[1];
+  }
+  return first;
+}
+
+}  // namespace
+
+fdds::DataWriterQos writer_qos(TopicKind kind, const fdds::Publisher& publisher) {
+  fdds::DataWriterQos q = publisher.get_default_datawriter_qos();
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
+  unlimited_limits(q.resource_limits());
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  if (is_state_topic(kind)) {
+    q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.history().depth = 1;
+  } else {
+    q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    q.history().depth = kind == TopicKind::tasks ? kTaskWriterDepth : kResultWriterDepth;
+  }
+  q.resource_limits().allocated_samples = 16;
+  // A lost first transmission is repaired at the next heartbeat: 3 s by default,
+  // which stalls a batch; 100 ms keeps repairs well under a flight's duration.
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  return q;
+}
+
+fdds::DataReaderQos reader_qos(TopicKind kind, const fdds::Subscriber& subscriber) {
+  fdds::DataReaderQos q = subscriber.get_default_datareader_qos();
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  unlimited_limits(q.resource_limits());
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  if (is_state_topic(kind)) {
+    q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.history().depth = 1;
+  } else {
+    q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    q.history().depth = kStreamReaderDepth;
+  }
+  q.resource_limits().allocated_samples = 16;
+  return q;
+}
+
+int resolve_domain(std::optional<int> cli_domain, int config_domain) {
+  int domain = config_domain;
+  if (cli_domain) {
+    domain = *cli_domain;
+  } else if (const char* env = std::getenv("FLOCK_DOMAIN"); env && *env) {
+    try {
+      std::size_t used = 0;
+      domain = std::stoi(env, &used);
+      if (used != std::string(env).size()) throw std::invalid_argument(env);
+    } catch (const std::exception&) {
+      throw std::invalid_argument(std::string("FLOCK_DOMAIN must be an integer in [0, 232], got '") + env + "'");
+    }
+  }
+  if (domain < 0 || domain > 232)
+    throw std::invalid_argument("DDS domain must be in [0, 232], got " + std::to_string(domain));
+  return domain;
+}
+
+void load_profiles_file(const std::string& path) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard lock(mutex);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // Load the standard files (FASTRTPS_DEFAULT_PROFILES_FILE, DEFAULT_FASTRTPS_PROFILES.xml)
+  // first: done lazily later, it would reset the default participant QoS.
+  factory->load_profiles();
+  if (loaded.empty()) {
+    // Fast DDS loads this one itself when the library starts.
+    if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env && *env)
+      loaded.insert(canonical_or_same(env));
+  }
+  const std::string key = canonical_or_same(path);
+  if (loaded.count(key)) return;
+  if (!std::filesystem::exists(path)) throw std::runtime_error("Fast DDS profile " + path + " does not exist");
+  if (!ok(factory->load_XML_profiles_file(path)))
+    throw std::runtime_error("Fast DDS profile " + path + " could not be loaded (see the Fast DDS log above)");
+  loaded.insert(key);
+}
+
+Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantListener* listener)
+    : domain_(s.domain) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // PRIVFLOCK_DDS_LOG=warning|info shows Fast DDS's own log (errors only by default).
+  if (const char* level = std::getenv("PRIVFLOCK_DDS_LOG"); level && *level) {
+    const std::string l = level;
+    fdds::Log::SetVerbosity(l == "info" ? fdds::Log::Info : l == "warning" ? fdds::Log::Warning : fdds::Log::Error);
+  }
+  const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  const std::string file = !s.profile.empty() ? s.profile : (env && *env) ? std::string(env) : std::string();
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (file.empty()) {
+    apply_loopback(qos);
+  } else {
+    // In 2.9.1 the factory's default participant QoS does not pick up the file's
+    // default profile (seen: builtin transports stayed on), so ask for it by name.
+    load_profiles_file(file);
+    const std::string profile = default_participant_profile(file);
+    if (profile.empty()) throw std::runtime_error("Fast DDS profile " + file + " has no <participant> profile");
+    if (!ok(factory->get_participant_qos_from_profile(profile, qos)))
+      throw std::runtime_error("Fast DDS profile " + file + ": participant profile '" + profile + "' not found");
+  }
+  if (!s.name.empty()) qos.name(s.name);
+  for (auto& t : qos.transport().user_transports)
+    if (auto* shm = dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get()))
+      spdlog::debug("participant SHM transport: segment {} bytes, max message {} bytes", shm->segment_size(),
+                    shm->max_message_size());
+  spdlog::debug("participant: {} user transport(s), builtin transports {}", qos.transport().user_transports.size(),
+                qos.transport().use_builtin_transports);
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  const double lease = std::max(0.3, s.lease_s);
+  discovery.leaseDuration = eprosima::fastrtps::Duration_t(lease);
+  discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(lease / 3.0);
+  register_type_objects();
+  participant_ = factory->create_participant(s.domain, qos, listener,
+                                             listener ? fdds::StatusMask::all() : fdds::StatusMask::none());
+  if (!participant_)
+    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(s.domain) +
+                             (s.profile.empty() ? std::string() : " with profile " + s.profile));
+  publisher_ = participant_->create_publisher(participant_->get_default_publisher_qos());
+  subscriber_ = participant_->create_subscriber(participant_->get_default_subscriber_qos());
+  if (!publisher_ || !subscriber_) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw std::runtime_error("cannot create a DDS publisher/subscriber on domain " + std::to_string(s.domain));
+  }
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->set_listener(nullptr);
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic& Participant::topic(const std::string& name, fdds::TypeSupport type) {
+  if (auto it = topics_.find(name); it != topics_.end()) return *it->second;
+  register_type_objects();
+  if (!ok(type.register_type(participant_)) &&
+      !participant_->find_type(type.get_type_name()).get())
+    throw std::runtime_error("cannot register DDS type " + type.get_type_name());
+  auto* t = participant_->create_topic(name, type.get_type_name(), participant_->get_default_topic_qos());
+  if (!t) throw std::runtime_error("cannot create DDS topic " + name);
+  topics_[name] = t;
+  return *t;
+}
+
+fdds::ContentFilteredTopic& Participant::filtered_topic(const std::string& name, fdds::Topic& base,
+                                                        const std::string& expression,
+                                                        const std::vector<std::string>& parameters) {
+  if (auto it = filtered_.find(name); it != filtered_.end()) return *it->second;
+  auto* t = participant_->create_contentfilteredtopic(name, &base, expression, parameters);
+  if (!t) throw std::runtime_error("cannot create content filter '" + expression + "' on " + base.get_name());
+  filtered_[name] = t;
+  return *t;
+}
+
+fdds::Topic& Participant::tasks_topic() {
+  return topic(kTasksTopic, fdds::TypeSupport(new idl::FlightTaskPubSubType()));
+}
+fdds::Topic& Participant::results_topic() {
+  return topic(kResultsTopic, fdds::TypeSupport(new idl::FlightResultPubSubType()));
+}
+fdds::Topic& Participant::workers_topic() {
+  return topic(kWorkersTopic, fdds::TypeSupport(new idl::WorkerStatusPubSubType()));
+}
+fdds::Topic& Participant::progress_topic() {
+  return topic(kProgressTopic, fdds::TypeSupport(new idl::RunProgressPubSubType()));
+}
+
+std::string sql_quote(const std::string& text) {
+  if (text.find('\'') != std::string::npos)
+    throw std::invalid_argument("a DDS filter parameter cannot hold a quote: " + text);
+  return "'" + text + "'";
+}
+
+}  // namespace privflock::dds

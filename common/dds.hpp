@@ -1,0 +1,129 @@
+// DDS helpers shared by every process (DESIGN.md "DDS"): topic names, the QoS
+// of each topic, and a participant built from the cluster settings.
+//
+// QoS decisions (FASTDDS.md has the traps behind them):
+// - Resource limits: every topic sets max_instances, max_samples and
+//   max_samples_per_instance to 0 ("unlimited" in 2.9.1; the defaults allow only
+//   10 instances, and LENGTH_UNLIMITED breaks keyed writes); histories are
+//   bounded by KEEP_LAST depths instead.
+// - tasks and results: unkeyed, RELIABLE, VOLATILE, KEEP_LAST. An unkeyed
+//   KEEP_LAST history is bounded by its depth whatever happens, so a long run
+//   cannot grow writer memory. (Keyed per-task instances were tried first:
+//   write + unregister_instance still left every 26 KB result in the worker's
+//   writer history in 2.9.1 — 1 GB after 60,000 results in bench_dds.) Depths
+//   are far above what is ever unacknowledged at once (the dispatcher keeps at
+//   most the advertised free slots in flight); a sample evicted unacknowledged
+//   would only cost a deadline re-dispatch. (run_id, task_id, attempt) in the
+//   payload identifies a sample; the coordinator deduplicates.
+// - workers (key worker_id) and progress (key run_id): RELIABLE +
+//   TRANSIENT_LOCAL, KEEP_LAST depth 1, so a late joiner sees the current state
+//   of every worker / run at once. A worker disposes its instance on a clean exit.
+// - Writers repair lost samples on a 100 ms heartbeat (default 3 s stalled batches).
+// - Built-in loopback transports use a 16 MiB SHM segment (default 512 KiB holds
+//   only ~19 results and bursts stalled delivery); deploy/fastdds/loopback.xml too.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace privflock::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+inline constexpr const char* kTasksTopic = "privflock/tasks";        // idl::FlightTask
+inline constexpr const char* kResultsTopic = "privflock/results";    // idl::FlightResult
+inline constexpr const char* kWorkersTopic = "privflock/workers";    // idl::WorkerStatus
+inline constexpr const char* kProgressTopic = "privflock/progress";  // idl::RunProgress
+
+enum class TopicKind { tasks, results, workers, progress };
+
+inline constexpr int kTaskWriterDepth = 1024;    // tasks (~2 KB each) the coordinator keeps for repairs
+inline constexpr int kResultWriterDepth = 256;   // results (~26 KB each) a worker keeps for repairs
+inline constexpr int kStreamReaderDepth = 1024;  // tasks / results a reader buffers before take()
+
+// QoS of a writer / reader on `kind`'s topic, starting from the entity's
+// default QoS (so an XML default profile applies), then the settings above.
+fdds::DataWriterQos writer_qos(TopicKind kind, const fdds::Publisher& publisher);
+fdds::DataReaderQos reader_qos(TopicKind kind, const fdds::Subscriber& subscriber);
+
+// The domain to join: `cli_domain` when given, else the FLOCK_DOMAIN environment
+// variable, else `config_domain`. Throws std::invalid_argument for a value
+// outside [0, 232] or a FLOCK_DOMAIN that is not an integer.
+int resolve_domain(std::optional<int> cli_domain, int config_domain);
+
+// How to build a participant.
+struct ParticipantSettings {
+  int domain = 73;         // DDS domain id, [0, 232]
+  std::string profile;     // Fast DDS XML profiles file; its default participant profile applies.
+                           // "" = FASTRTPS_DEFAULT_PROFILES_FILE if set, else the built-in
+                           // loopback-only transports (SHM + UDPv4 on 127.0.0.1)
+  double lease_s = 3.0;    // participant lease (s); announcements every lease_s / 3
+  std::string name;        // participant name, shown by DDS tools
+};
+
+// Loads a Fast DDS XML profiles file once per process (a second call for the
+// same file, or for the file FASTRTPS_DEFAULT_PROFILES_FILE names, does
+// nothing). Throws std::runtime_error naming the file when it cannot be loaded.
+void load_profiles_file(const std::string& path);
+
+// A domain participant with one publisher and one subscriber; owns every
+// entity created through it and deletes them all on destruction.
+// Not thread-safe for creation calls; the entities themselves are.
+class Participant {
+ public:
+  // Throws std::runtime_error when the profile or the participant fails.
+  explicit Participant(const ParticipantSettings& settings,
+                       fdds::DomainParticipantListener* listener = nullptr);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  fdds::DomainParticipant& participant() { return *participant_; }
+  fdds::Publisher& publisher() { return *publisher_; }
+  fdds::Subscriber& subscriber() { return *subscriber_; }
+  int domain() const { return domain_; }
+
+  // The topic `name` of `type` (registered on first use), created once.
+  // Registers the IDL TypeObjects first, so content filters work.
+  fdds::Topic& topic(const std::string& name, fdds::TypeSupport type);
+  // A content-filtered view of `base` (created once per `name`). Throws
+  // std::runtime_error when the filter is rejected.
+  fdds::ContentFilteredTopic& filtered_topic(const std::string& name, fdds::Topic& base,
+                                             const std::string& expression,
+                                             const std::vector<std::string>& parameters);
+
+  // Typed shorthands for the four privflock topics.
+  fdds::Topic& tasks_topic();
+  fdds::Topic& results_topic();
+  fdds::Topic& workers_topic();
+  fdds::Topic& progress_topic();
+
+ private:
+  int domain_ = 0;
+  fdds::DomainParticipant* participant_ = nullptr;  // owned (factory-allocated)
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+  std::map<std::string, fdds::ContentFilteredTopic*> filtered_;
+};
+
+// True when a Fast DDS call succeeded.
+inline bool ok(const eprosima::fastrtps::types::ReturnCode_t& rc) {
+  return rc() == static_cast<std::uint32_t>(eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+}
+
+// A quoted DDS-SQL string parameter: 'text' (text must not hold a quote).
+std::string sql_quote(const std::string& text);
+
+}  // namespace privflock::dds

@@ -1,0 +1,252 @@
+// DDS cluster benchmarks (run through tests/netns-run.sh; `make bench` does):
+// - flights/s through DdsEvaluator with 2 local workers x 1 slot vs LocalEvaluator
+//   with 2 threads, same flights (target: DDS >= 95% of local);
+// - dispatch round trip of a trivial flight (1 s of flight), median and p99
+//   (target: median < 2 ms), next to the bare simulation time of that flight;
+// - ingest: ok results/s the coordinator accepts from a synthetic worker process
+//   answering every task at once with a 26 KB result (target >= 2,000/s).
+// `bench_dds --fake-worker DOMAIN` is that synthetic worker.
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <benchmark/benchmark.h>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <privflock_idl/flight.h>
+#include <privflock_idl/status.h>
+#include <spdlog/spdlog.h>
+
+#include "coordinator/dds_evaluator.hpp"
+#include "coordinator/local_evaluator.hpp"
+#include "tests/integration/cluster_fixture.hpp"
+
+using namespace privflock;
+using namespace privflock::testing;
+using namespace std::chrono_literals;
+namespace pdds = privflock::dds;
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+const std::string kWorkerExe = FLOCK_WORKER_EXE;
+const std::string kLogDir = "/tmp/privflock-bench-logs";
+std::string g_self;  // this binary, for the fake worker
+
+ClusterConfig bench_cluster() {
+  ClusterConfig c;
+  c.lease_s = 3;
+  c.task_timeout_min_s = 60;
+  return c;
+}
+
+pdds::ParticipantSettings settings(int domain) {
+  pdds::ParticipantSettings s;
+  s.domain = domain;
+  s.name = "bench coordinator";
+  return s;
+}
+
+std::uint64_t g_task_id = 1;  // unique task ids across iterations
+
+std::vector<EvalTask> renumbered(std::vector<EvalTask> tasks) {
+  for (auto& t : tasks) t.task_id = g_task_id++;
+  return tasks;
+}
+
+// range(0): flocking seconds of each flight (20 = the test flights, 180 = the paper's).
+std::vector<EvalTask> throughput_flights(const benchmark::State& state) {
+  const double flocking_s = static_cast<double>(state.range(0));
+  auto tasks = short_flights(flocking_s > 60 ? 8 : 16, 0, flocking_s);
+  for (auto& t : tasks) t.spec.flight.settle_s = flocking_s > 60 ? 60.0 : 5.0;
+  return tasks;
+}
+
+void BM_Flights_Local2Threads(benchmark::State& state) {
+  const auto tasks = throughput_flights(state);
+  LocalEvaluator local(2);
+  for (auto _ : state) benchmark::DoNotOptimize(local.evaluate(tasks, nullptr));
+  state.counters["flights_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * tasks.size()), benchmark::Counter::kIsRate);
+}
+
+void BM_Flights_Dds2Workers(benchmark::State& state) {
+  const int domain = 121;
+  const auto tasks = throughput_flights(state);
+  DdsEvaluator eval(settings(domain), "bench-flights", bench_cluster(), expected_samples);
+  WorkerProcess a(kWorkerExe, domain, "bench-a", 1, 3, kLogDir), b(kWorkerExe, domain, "bench-b", 1, 3, kLogDir);
+  if (!eval.wait_for_workers(30s, 2)) state.SkipWithError("workers did not join");
+  for (auto _ : state) benchmark::DoNotOptimize(eval.evaluate(renumbered(tasks), nullptr));
+  state.counters["flights_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * tasks.size()), benchmark::Counter::kIsRate);
+}
+
+std::vector<EvalTask> trivial_flight() {
+  auto tasks = short_flights(1, 0, 1.0);
+  tasks[0].spec.flight.climb_s = 0;
+  tasks[0].spec.flight.random_velocity_s = 0;
+  tasks[0].spec.flight.settle_s = 0.5;
+  return tasks;
+}
+
+void report_percentiles(benchmark::State& state, std::vector<double>& ms) {
+  std::sort(ms.begin(), ms.end());
+  if (ms.empty()) return;
+  state.counters["median_ms"] = ms[ms.size() / 2];
+  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+}
+
+void BM_Simulate_TrivialFlight(benchmark::State& state) {
+  const auto tasks = trivial_flight();
+  std::vector<double> ms;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(simulate_flight(tasks[0].spec));
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  report_percentiles(state, ms);
+}
+
+void BM_RoundTrip_TrivialFlight(benchmark::State& state) {
+  const int domain = 122;
+  const auto tasks = trivial_flight();
+  DdsEvaluator eval(settings(domain), "bench-rtt", bench_cluster(), expected_samples);
+  WorkerProcess w(kWorkerExe, domain, "bench-rtt", 1, 3, kLogDir);
+  if (!eval.wait_for_workers(30s, 1)) state.SkipWithError("worker did not join");
+  for (int i = 0; i < 20; ++i) eval.evaluate(renumbered(tasks), nullptr);  // warm up
+  std::vector<double> ms;
+  for (auto _ : state) {
+    auto batch = renumbered(tasks);
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(eval.evaluate(batch, nullptr));
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  report_percentiles(state, ms);
+}
+
+// ---- ingest ----
+
+constexpr int kFakeSlots = 64;
+
+// Resident set size of this process (MB), to see that memory does not grow with results.
+double rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  while (in >> key)
+    if (key == "VmRSS:") {
+      double kb = 0;
+      in >> kb;
+      return kb / 1024.0;
+    }
+  return 0;
+}
+constexpr int kIngestSamples = 241;  // S for the default 3-minute flight: 241 x 9 x 3 floats = 26 KB
+
+void BM_Ingest_26KB_Results(benchmark::State& state) {
+  const int domain = 123;
+  const int batch_size = static_cast<int>(state.range(0));
+  DdsEvaluator eval(settings(domain), "bench-ingest", bench_cluster(), kIngestSamples);
+  WorkerProcess fake({g_self, "--fake-worker", std::to_string(domain)}, kLogDir, "fake-worker");
+  if (!eval.wait_for_workers(30s, 1)) state.SkipWithError("fake worker did not join");
+  auto tasks = short_flights(batch_size, 0);
+  double results = 0;
+  for (auto _ : state) {
+    auto out = eval.evaluate(renumbered(tasks), [&](const EvalOutcome&, std::size_t done, std::size_t) {
+      if (std::getenv("BENCH_VERBOSE") && done % 200 == 0) {
+        auto c = eval.counters();
+        spdlog::info("ingest: {} done, {} dispatched, {} dup, {} stale", done, c.dispatched, c.duplicates, c.stale);
+      }
+    });
+    results += static_cast<double>(out.size());
+  }
+  state.counters["results_per_s"] = benchmark::Counter(results, benchmark::Counter::kIsRate);
+  state.counters["MB_per_s"] = benchmark::Counter(results * kIngestSamples * 9 * 3 * 4 / 1e6, benchmark::Counter::kIsRate);
+  state.counters["rss_MB"] = rss_mb();
+  state.counters["dropped"] = static_cast<double>(eval.counters().dropped_malformed + eval.counters().dropped_unknown);
+}
+
+// The synthetic worker: advertises plenty of slots and answers every task at once.
+class FakeWorker : public fdds::DataReaderListener {
+ public:
+  explicit FakeWorker(int domain) : p_(settings(domain)) {
+    auto& pub = p_.publisher();
+    status_ = pub.create_datawriter(&p_.workers_topic(), pdds::writer_qos(pdds::TopicKind::workers, pub));
+    results_ = pub.create_datawriter(&p_.results_topic(), pdds::writer_qos(pdds::TopicKind::results, pub));
+    auto& f = p_.filtered_topic("fake", p_.tasks_topic(), "worker_id = %0", {pdds::sql_quote("fake")});
+    reader_ = p_.subscriber().create_datareader(&f, pdds::reader_qos(pdds::TopicKind::tasks, p_.subscriber()), this);
+    FlightResult r;
+    r.leader_id = 3;
+    r.robots = 9;
+    r.observation_samples = kIngestSamples;
+    r.observations.assign(static_cast<std::size_t>(kIngestSamples) * 9 * 3, 1.5f);
+    result_ = to_idl(r);
+    result_.worker_id("fake");
+  }
+  void heartbeat() {
+    idl::WorkerStatus s;
+    s.worker_id("fake");
+    s.slots(kFakeSlots);  // a big worker machine; the dispatcher keeps at most this many in flight
+    s.free_slots(kFakeSlots);
+    s.state(idl::WORKER_IDLE);
+    s.sequence_number(++seq_);
+    status_->write(&s);
+  }
+  void on_data_available(fdds::DataReader* r) override {
+    idl::FlightTask t;
+    fdds::SampleInfo info;
+    while (pdds::ok(r->take_next_sample(&t, &info))) {
+      if (!info.valid_data) continue;
+      result_.run_id(t.run_id());
+      result_.task_id(t.task_id());
+      result_.attempt(t.attempt());
+      results_->write(&result_);
+    }
+    heartbeat();  // like a real worker: a status on every change
+  }
+
+ private:
+  pdds::Participant p_;
+  fdds::DataWriter* status_ = nullptr;
+  fdds::DataWriter* results_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+  idl::FlightResult result_;
+  std::atomic<std::uint64_t> seq_{0};
+};
+
+std::atomic<bool> g_fake_stop{false};
+
+int run_fake_worker(int domain) {
+  std::signal(SIGTERM, [](int) { g_fake_stop = true; });
+  FakeWorker w(domain);
+  while (!g_fake_stop) {
+    w.heartbeat();
+    std::this_thread::sleep_for(500ms);
+  }
+  return 0;
+}
+
+}  // namespace
+
+BENCHMARK(BM_Flights_Local2Threads)->Arg(20)->Arg(180)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
+BENCHMARK(BM_Flights_Dds2Workers)->Arg(20)->Arg(180)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
+BENCHMARK(BM_Simulate_TrivialFlight)->Unit(benchmark::kMillisecond)->Iterations(200);
+BENCHMARK(BM_RoundTrip_TrivialFlight)->Unit(benchmark::kMillisecond)->Iterations(300)->UseRealTime();
+BENCHMARK(BM_Ingest_26KB_Results)->Arg(2000)->Unit(benchmark::kMillisecond)->Iterations(48)->UseRealTime();
+
+int main(int argc, char** argv) {
+  g_self = argv[0];
+  if (argc == 3 && std::strcmp(argv[1], "--fake-worker") == 0) return run_fake_worker(std::atoi(argv[2]));
+  if (!std::getenv("BENCH_VERBOSE")) spdlog::set_level(spdlog::level::warn);  // keep the tables readable
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  clean_shm();
+  return 0;
+}

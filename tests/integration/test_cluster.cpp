@@ -1,0 +1,392 @@
+// The cluster end to end: DdsEvaluator against real flock-worker processes
+// (run inside tests/netns-run.sh; each test on its own DDS domain).
+#include <fcntl.h>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <mutex>
+#include <set>
+#include <gtest/gtest.h>
+#include <privflock_idl/flight.h>
+
+#include "coordinator/dds_evaluator.hpp"
+#include "coordinator/local_evaluator.hpp"
+#include "coordinator/progress_publisher.hpp"
+#include "tests/integration/cluster_fixture.hpp"
+
+using namespace privflock;
+using namespace privflock::testing;
+using namespace std::chrono_literals;
+namespace pdds = privflock::dds;
+
+namespace {
+
+const std::string kWorkerExe = FLOCK_WORKER_EXE;
+const std::string kLogDir = std::string(PRIVFLOCK_BINARY_DIR) + "/tests/integration/logs";
+// Liveliness lease of the tests (s); PRIVFLOCK_TEST_LEASE_S overrides it (e.g. 3 to measure the default).
+const double kLease_s = std::getenv("PRIVFLOCK_TEST_LEASE_S") ? std::atof(std::getenv("PRIVFLOCK_TEST_LEASE_S")) : 1.5;
+
+ClusterConfig test_cluster() {
+  ClusterConfig c;
+  c.lease_s = kLease_s;
+  c.task_timeout_min_s = 5;
+  c.task_timeout_factor = 2;
+  c.max_attempts = 3;
+  return c;
+}
+
+pdds::ParticipantSettings settings(int domain) {
+  pdds::ParticipantSettings s;
+  s.domain = domain;
+  s.lease_s = kLease_s;
+  s.name = "test coordinator";
+  return s;
+}
+
+std::vector<EvalOutcome> local_reference(const std::vector<EvalTask>& tasks) {
+  LocalEvaluator local(2);
+  return local.evaluate(tasks, nullptr);
+}
+
+void expect_identical(const std::vector<EvalOutcome>& got, const std::vector<EvalOutcome>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].task_id % 100, want[i].task_id % 100);  // same batch position
+    EXPECT_EQ(got[i].result.status, FlightStatus::ok) << got[i].result.error;
+    EXPECT_EQ(result_difference(got[i].result, want[i].result), "") << "task " << got[i].task_id;
+  }
+}
+
+std::string name_for(const char* base, int domain) { return std::string(base) + "-" + std::to_string(domain); }
+
+struct ShmCleaner {
+  ~ShmCleaner() { clean_shm(); }
+};
+
+}  // namespace
+
+// Pins: DDS results are bit-identical to in-process ones with 1, 2 and 3 workers.
+TEST(Cluster, IdenticalToLocalWithOneTwoThreeWorkers) {
+  const int domain = 101;
+  auto tasks = short_flights(8, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "ident", test_cluster(), expected_samples);
+  std::vector<std::unique_ptr<WorkerProcess>> workers;
+  for (int n = 1; n <= 3; ++n) {
+    workers.push_back(std::make_unique<WorkerProcess>(kWorkerExe, domain, name_for("w", n), 1, kLease_s, kLogDir));
+    ASSERT_TRUE(eval.wait_for_workers(20s, n)) << n << " workers";
+    for (auto& t : tasks) t.task_id += 100;  // task ids are unique within a run
+    const auto got = eval.evaluate(tasks, nullptr);
+    expect_identical(got, want);
+    std::set<std::string> used;
+    for (auto& o : got) used.insert(o.worker);
+    EXPECT_EQ(static_cast<int>(used.size()), n) << "work spread over every worker";
+  }
+  EXPECT_EQ(eval.counters().dropped_malformed, 0u);
+  EXPECT_EQ(eval.counters().workers_lost, 0u);
+}
+
+// Pins: a worker SIGKILLed mid-batch is detected within about the lease; the batch completes, identical.
+TEST(Cluster, KilledWorkerTasksAreRedispatched) {
+  ShmCleaner cleaner;
+  const int domain = 102;
+  auto tasks = short_flights(12, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "kill", test_cluster(), expected_samples);
+  WorkerProcess a(kWorkerExe, domain, "victim", 2, kLease_s, kLogDir);
+  WorkerProcess b(kWorkerExe, domain, "survivor", 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 2));
+  std::atomic<bool> killed{false};
+  std::chrono::steady_clock::time_point killed_at;
+  const auto got = eval.evaluate(tasks, [&](const EvalOutcome&, std::size_t done, std::size_t) {
+    if (done == 2 && !killed.exchange(true)) {
+      a.signal(SIGKILL);
+      killed_at = std::chrono::steady_clock::now();
+    }
+  });
+  expect_identical(got, want);
+  EXPECT_TRUE(killed.load());
+  EXPECT_GE(eval.counters().workers_lost, 1u);
+  EXPECT_GE(eval.counters().redispatched, 1u);
+
+  // Liveliness-loss detection time of a SIGKILLed idle worker.
+  WorkerProcess c(kWorkerExe, domain, "victim2", 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 2));
+  const auto t0 = std::chrono::steady_clock::now();
+  c.signal(SIGKILL);
+  while (eval.ready_workers() > 1 && std::chrono::steady_clock::now() - t0 < 30s) std::this_thread::sleep_for(10ms);
+  const double detect_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("liveliness loss detected after %.2f s (lease %.1f s)\n", detect_s, kLease_s);
+  RecordProperty("detect_s", std::to_string(detect_s));
+  EXPECT_LT(detect_s, kLease_s + 1.0);
+}
+
+// Pins: a worker that joins mid-batch gets work.
+TEST(Cluster, LateJoinerGetsWork) {
+  const int domain = 103;
+  auto tasks = short_flights(24, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "late", test_cluster(), expected_samples);
+  WorkerProcess a(kWorkerExe, domain, "early", 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
+  std::unique_ptr<WorkerProcess> late;
+  const auto got = eval.evaluate(tasks, [&](const EvalOutcome&, std::size_t done, std::size_t) {
+    if (done == 1) late = std::make_unique<WorkerProcess>(kWorkerExe, domain, "late", 1, kLease_s, kLogDir);
+  });
+  expect_identical(got, want);
+  int by_late = 0;
+  for (auto& o : got) by_late += o.worker == "late";
+  EXPECT_GT(by_late, 0) << "the late joiner got no work";
+}
+
+// Pins: SIGTERM makes a worker finish or hand back its tasks and exit 0; no task is lost.
+TEST(Cluster, SigtermHandsBackAndExitsZero) {
+  ShmCleaner cleaner;
+  const int domain = 104;
+  auto tasks = short_flights(12, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "term", test_cluster(), expected_samples);
+  WorkerProcess a(kWorkerExe, domain, "leaver", 2, kLease_s, kLogDir);
+  WorkerProcess b(kWorkerExe, domain, "stayer", 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 2));
+  bool sent = false;
+  const auto got = eval.evaluate(tasks, [&](const EvalOutcome&, std::size_t done, std::size_t) {
+    if (done == 3 && !sent) {
+      a.signal(SIGTERM);
+      sent = true;
+    }
+  });
+  expect_identical(got, want);
+  EXPECT_EQ(a.wait_exit(20s), 0) << "see " << a.log();
+  EXPECT_TRUE(b.running());
+}
+
+// Pins: a worker sent more tasks than it has slots hands the surplus back, and
+// hand-backs during shutdown carry RESULT_HANDED_BACK (raw DDS, no evaluator).
+TEST(Cluster, SurplusTasksAreHandedBack) {
+  const int domain = 105;
+  WorkerProcess w(kWorkerExe, domain, "small", 1, kLease_s, kLogDir);
+  pdds::Participant p(settings(domain));
+  auto* writer = p.publisher().create_datawriter(&p.tasks_topic(), pdds::writer_qos(pdds::TopicKind::tasks, p.publisher()));
+  struct Counter : eprosima::fastdds::dds::DataReaderListener {
+    std::mutex m;
+    std::map<int, int> by_status;
+    void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+      idl::FlightResult res;
+      eprosima::fastdds::dds::SampleInfo info;
+      while (pdds::ok(r->take_next_sample(&res, &info)))
+        if (info.valid_data) {
+          std::lock_guard l(m);
+          by_status[res.status()]++;
+        }
+    }
+  } counter;
+  auto* reader = p.subscriber().create_datareader(&p.results_topic(), pdds::reader_qos(pdds::TopicKind::results, p.subscriber()), &counter);
+  ASSERT_TRUE(writer && reader);
+  // Wait until the worker's task reader and result writer matched ours.
+  eprosima::fastdds::dds::PublicationMatchedStatus pm;
+  eprosima::fastdds::dds::SubscriptionMatchedStatus sm;
+  const auto t0 = std::chrono::steady_clock::now();
+  do {
+    std::this_thread::sleep_for(50ms);
+    writer->get_publication_matched_status(pm);
+    reader->get_subscription_matched_status(sm);
+  } while ((pm.current_count < 1 || sm.current_count < 1) && std::chrono::steady_clock::now() - t0 < 20s);
+  ASSERT_GE(pm.current_count, 1);
+  auto tasks = short_flights(4, 0);
+  for (auto& t : tasks) {
+    idl::FlightTask task;
+    task.run_id("surplus");
+    task.task_id(t.task_id);
+    task.worker_id("small");
+    task.attempt(1);
+    task.spec(to_idl(t.spec));
+    ASSERT_TRUE(writer->write(&task));
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  for (;;) {
+    {
+      std::lock_guard l(counter.m);
+      int total = 0;
+      for (auto& [s, n] : counter.by_status) total += n;
+      if (total >= 4 || std::chrono::steady_clock::now() - t1 > 20s) break;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  std::lock_guard l(counter.m);
+  EXPECT_GE(counter.by_status[idl::RESULT_OK], 1);
+  EXPECT_GE(counter.by_status[idl::RESULT_HANDED_BACK], 1);
+  EXPECT_EQ(counter.by_status[idl::RESULT_OK] + counter.by_status[idl::RESULT_HANDED_BACK], 4);
+}
+
+// Pins: a rogue results publisher (unknown tasks, NaN stats, duplicates) changes nothing and is counted.
+TEST(Cluster, RogueResultsAreDroppedAndCounted) {
+  const int domain = 106;
+  auto tasks = short_flights(8, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "rogue", test_cluster(), expected_samples);
+  WorkerProcess w(kWorkerExe, domain, "honest", 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
+
+  pdds::Participant rogue(settings(domain));
+  auto* writer = rogue.publisher().create_datawriter(&rogue.results_topic(),
+                                                     pdds::writer_qos(pdds::TopicKind::results, rogue.publisher()));
+  ASSERT_NE(writer, nullptr);
+  eprosima::fastdds::dds::PublicationMatchedStatus matched;
+  for (int i = 0; i < 400 && matched.current_count < 1; ++i) {  // until it matched the evaluator's reader
+    std::this_thread::sleep_for(50ms);
+    writer->get_publication_matched_status(matched);
+  }
+  ASSERT_GE(matched.current_count, 1);
+  auto fake = [&](std::uint64_t task_id, bool nan, const std::string& worker) {
+    FlightResult r = want[0].result;
+    if (nan) r.stats.alignment_mean = std::numeric_limits<double>::quiet_NaN();
+    idl::FlightResult w = to_idl(r);
+    w.run_id("rogue");
+    w.task_id(task_id);
+    w.attempt(1);
+    w.worker_id(worker);
+    w.status(idl::RESULT_OK);
+    return w;
+  };
+  std::atomic<bool> go{true};
+  std::thread spam([&] {
+    std::uint64_t n = 0;
+    while (go.load()) {
+      auto a = fake(100000 + n, false, "rogue");   // unknown task
+      auto b = fake(n % 8, true, "honest");        // NaN stats, claiming the honest worker
+      auto c = fake(n % 8, false, "rogue");        // not the assignee
+      writer->write(&a);
+      writer->write(&b);
+      writer->write(&c);
+      ++n;
+      std::this_thread::sleep_for(20ms);
+    }
+  });
+  const auto got = eval.evaluate(tasks, nullptr);
+  go = false;
+  spam.join();
+  // Duplicates: results for tasks already finished.
+  for (std::uint64_t i = 0; i < 8; ++i) {
+    auto d = fake(i, false, "honest");
+    writer->write(&d);
+  }
+  std::this_thread::sleep_for(500ms);
+  expect_identical(got, want);
+  const auto c = eval.counters();
+  EXPECT_GT(c.dropped_unknown, 0u);
+  EXPECT_GT(c.dropped_malformed, 0u);
+  EXPECT_GE(c.duplicates, 8u);
+  EXPECT_EQ(c.accepted, 8u);
+  EXPECT_EQ(c.workers_banned, 0u) << "a spoofed worker id must not get the honest worker banned";
+}
+
+// Pins: two runs (different run ids) sharing one pool both finish with correct results.
+TEST(Cluster, TwoRunsShareOnePool) {
+  const int domain = 107;
+  auto tasks_a = short_flights(10, 0, 20.0, 7);
+  auto tasks_b = short_flights(10, 0, 20.0, 9);  // same task ids, other run
+  const auto want_a = local_reference(tasks_a);
+  const auto want_b = local_reference(tasks_b);
+  WorkerProcess w1(kWorkerExe, domain, "pool1", 1, kLease_s, kLogDir);
+  WorkerProcess w2(kWorkerExe, domain, "pool2", 1, kLease_s, kLogDir);
+  DdsEvaluator a(settings(domain), "run-a", test_cluster(), expected_samples);
+  DdsEvaluator b(settings(domain), "run-b", test_cluster(), expected_samples);
+  ASSERT_TRUE(a.wait_for_workers(20s, 2));
+  ASSERT_TRUE(b.wait_for_workers(20s, 2));
+  std::vector<EvalOutcome> got_b;
+  std::thread tb([&] { got_b = b.evaluate(tasks_b, nullptr); });
+  const auto got_a = a.evaluate(tasks_a, nullptr);
+  tb.join();
+  expect_identical(got_a, want_a);
+  expect_identical(got_b, want_b);
+  EXPECT_GT(a.counters().dropped_other_run + b.counters().dropped_other_run, 0u);
+}
+
+// Pins: an invalid spec yields an error result naming the problem; the worker stays up and keeps working.
+TEST(Cluster, InvalidSpecGivesErrorAndWorkerStaysUp) {
+  const int domain = 108;
+  auto tasks = short_flights(3, 0);
+  tasks[1].spec.observation_hz = -1;  // from_idl rejects it on the worker
+  DdsEvaluator eval(settings(domain), "invalid", test_cluster(), expected_samples);
+  WorkerProcess w(kWorkerExe, domain, "judge", 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
+  const auto got = eval.evaluate(tasks, nullptr);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].result.status, FlightStatus::ok);
+  EXPECT_EQ(got[2].result.status, FlightStatus::ok);
+  EXPECT_EQ(got[1].result.status, FlightStatus::error);
+  EXPECT_NE(got[1].result.error.find("observation_hz"), std::string::npos) << got[1].result.error;
+  EXPECT_EQ(got[1].attempts, 3);
+  EXPECT_TRUE(w.running());
+  auto more = short_flights(2, 10);
+  const auto again = eval.evaluate(more, nullptr);
+  for (auto& o : again) EXPECT_EQ(o.result.status, FlightStatus::ok);
+}
+
+// Pins: deploy/fastdds/loopback.xml works: a coordinator and a worker given it discover each other.
+TEST(Cluster, LoopbackProfileDiscovers) {
+  const int domain = 109;
+  const std::string profile = std::string(PRIVFLOCK_SOURCE_DIR) + "/deploy/fastdds/loopback.xml";
+  auto tasks = short_flights(2, 0);
+  const auto want = local_reference(tasks);
+  auto s = settings(domain);
+  s.profile = profile;
+  DdsEvaluator eval(s, "profile", test_cluster(), expected_samples);
+  WorkerProcess w({kWorkerExe, "--domain", std::to_string(domain), "--name", "xml", "--slots", "1", "--profile", profile},
+                  kLogDir, "xml");
+  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
+  expect_identical(eval.evaluate(tasks, nullptr), want);
+}
+
+// Pins: a worker survives a coordinator that goes away, and serves the next one.
+TEST(Cluster, WorkerServesACoordinatorThatComesAndGoes) {
+  const int domain = 110;
+  auto tasks = short_flights(3, 0);
+  const auto want = local_reference(tasks);
+  WorkerProcess w(kWorkerExe, domain, "steady", 1, kLease_s, kLogDir);
+  for (int round = 0; round < 2; ++round) {
+    DdsEvaluator eval(settings(domain), "comes-and-goes-" + std::to_string(round), test_cluster(), expected_samples);
+    ASSERT_TRUE(eval.wait_for_workers(20s, 1)) << "round " << round;
+    expect_identical(eval.evaluate(tasks, nullptr), want);
+  }
+  EXPECT_TRUE(w.running());
+}
+
+// Pins: run progress is TRANSIENT_LOCAL: a reader that joins after the publication still gets the latest state.
+TEST(Cluster, ProgressReachesALateMonitor) {
+  const int domain = 111;
+  ProgressPublisher progress(settings(domain), "progress-run");
+  idl::RunProgress p;
+  p.generation(3);
+  p.flights_done(41);
+  ASSERT_TRUE(progress.publish(p));
+  p.flights_done(42);
+  ASSERT_TRUE(progress.publish(p));
+  pdds::Participant monitor(settings(domain));
+  auto* reader = monitor.subscriber().create_datareader(
+      &monitor.progress_topic(), pdds::reader_qos(pdds::TopicKind::progress, monitor.subscriber()));
+  ASSERT_NE(reader, nullptr);
+  idl::RunProgress got;
+  eprosima::fastdds::dds::SampleInfo info;
+  bool received = false;
+  for (int i = 0; i < 200 && !received; ++i) {
+    std::this_thread::sleep_for(25ms);
+    while (pdds::ok(reader->take_next_sample(&got, &info)))
+      if (info.valid_data) received = true;
+  }
+  ASSERT_TRUE(received);
+  EXPECT_EQ(got.run_id(), "progress-run");
+  EXPECT_EQ(got.flights_done(), 42u);
+  EXPECT_EQ(got.generation(), 3u);
+}

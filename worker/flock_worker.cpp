@@ -1,0 +1,399 @@
+// flock-worker: a headless flight simulator on the DDS domain (DESIGN.md "DDS").
+//
+// It advertises free slots on "privflock/workers" (TRANSIENT_LOCAL; on every
+// change and as a heartbeat every lease/3), reads the tasks addressed to it
+// through a content filter on worker_id, simulates them on a pool of `slots`
+// threads and publishes one result per task attempt on "privflock/results".
+// It serves every run on the domain. A task beyond its free slots, or one that
+// arrives while stopping, is handed back (RESULT_HANDED_BACK). SIGINT/SIGTERM:
+// stop taking work, hand back queued tasks, finish running flights, exit 0; a
+// second signal hands back the running ones too and exits at once.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <cstdlib>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <tuple>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <privflock_idl/flight.h>
+#include <privflock_idl/status.h>
+#include <spdlog/spdlog.h>
+
+#include "common/config.hpp"
+#include "common/dds.hpp"
+#include "common/wire.hpp"
+#include "worker/simulator.hpp"
+
+namespace privflock {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<int> g_signals{0};
+extern "C" void on_signal(int) { g_signals.fetch_add(1); }
+
+struct WorkerOptions {
+  int slots = 0;                // flights at once (threads); 0 = one per core
+  std::string name;             // worker id; "" = host:pid
+  std::optional<int> domain;    // DDS domain; unset = FLOCK_DOMAIN or 73
+  std::string profile;          // Fast DDS XML profiles file
+  double lease_s = 3.0;         // liveliness lease (s)
+};
+
+std::string host_name() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown-host";
+  return buf;
+}
+
+using TaskKey = std::tuple<std::string, std::uint64_t, std::uint32_t>;  // run, task, attempt
+
+class Worker : public fdds::DataReaderListener {
+ public:
+  explicit Worker(const WorkerOptions& o)
+      : id_(o.name.empty() ? host_name() + ":" + std::to_string(getpid()) : o.name),
+        slots_(o.slots > 0 ? o.slots : std::max(1u, std::thread::hardware_concurrency())),
+        lease_s_(o.lease_s),
+        domain_(dds::resolve_domain(o.domain, ClusterConfig{}.domain)),
+        participant_(dds::ParticipantSettings{domain_, o.profile, o.lease_s, "flock-worker " + id_}) {
+    auto& pub = participant_.publisher();
+    auto& sub = participant_.subscriber();
+    status_writer_ = pub.create_datawriter(&participant_.workers_topic(), dds::writer_qos(dds::TopicKind::workers, pub));
+    results_writer_ =
+        pub.create_datawriter(&participant_.results_topic(), dds::writer_qos(dds::TopicKind::results, pub));
+    auto& filtered = participant_.filtered_topic("privflock/tasks/" + id_, participant_.tasks_topic(),
+                                                 "worker_id = %0", {dds::sql_quote(id_)});
+    tasks_reader_ = sub.create_datareader(&filtered, dds::reader_qos(dds::TopicKind::tasks, sub), this,
+                                          fdds::StatusMask::data_available());
+    if (!status_writer_ || !results_writer_ || !tasks_reader_)
+      throw std::runtime_error("cannot create the worker's DDS readers/writers");
+    started_ = Clock::now();
+    spdlog::info("flock-worker '{}' joined DDS domain {} with {} slot{}{}", id_, domain_, slots_,
+                 slots_ == 1 ? "" : "s", o.profile.empty() ? "" : " (profile " + o.profile + ")");
+    publish_status();
+    for (int i = 0; i < slots_; ++i) pool_.emplace_back([this] { run_pool(); });
+  }
+
+  ~Worker() override {
+    {
+      std::lock_guard lock(mutex_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    pool_.clear();  // joins
+    // The reader calls back into this object: delete it before the state goes.
+    if (tasks_reader_) participant_.subscriber().delete_datareader(tasks_reader_);
+  }
+
+  // Main loop: heartbeats until a signal, then drains. Returns the exit code.
+  int run() {
+    const auto period = std::chrono::duration<double>(lease_s_ / 3.0);
+    while (g_signals.load() == 0) {
+      std::unique_lock lock(mutex_);
+      cv_.wait_for(lock, period, [] { return g_signals.load() != 0; });
+      lock.unlock();
+      publish_status();
+    }
+    drain();
+    return 0;
+  }
+
+  // Fast DDS listener thread: tasks addressed to this worker.
+  void on_data_available(fdds::DataReader* reader) override {
+    idl::FlightTask task;
+    fdds::SampleInfo info;
+    while (dds::ok(reader->take_next_sample(&task, &info))) {
+      if (!info.valid_data) continue;  // an unregistration
+      if (task.worker_id() != id_) continue;
+      on_task(std::move(task));
+    }
+  }
+
+ private:
+  struct Job {
+    idl::FlightTask task;
+  };
+
+  void on_task(idl::FlightTask&& task) {
+    TaskKey key{task.run_id(), task.task_id(), task.attempt()};
+    std::string refuse;
+    {
+      std::lock_guard lock(mutex_);
+      if (held_.count(key)) return;  // a repeat of a task this worker holds
+      if (draining_)
+        refuse = "worker " + id_ + " is stopping";
+      else if (static_cast<int>(queue_.size()) + running_ >= slots_)
+        refuse = "worker " + id_ + " has no free slot";
+      else {
+        held_.insert(key);
+        queue_.push_back(Job{std::move(task)});
+      }
+    }
+    if (!refuse.empty()) {
+      spdlog::info("handing back task {}/{} attempt {}: {}", task.run_id(), task.task_id(), task.attempt(), refuse);
+      hand_back(task, refuse);
+      return;
+    }
+    cv_.notify_all();
+    publish_status();
+  }
+
+  void run_pool() {
+    for (;;) {
+      Job job;
+      {
+        std::unique_lock lock(mutex_);
+        cv_.wait(lock, [&] { return quit_ || (!queue_.empty() && !draining_); });
+        if (quit_) return;
+        job = std::move(queue_.front());
+        queue_.pop_front();
+        ++running_;
+        running_tasks_.insert(key_of(job.task));
+      }
+      publish_status();
+      const idl::FlightTask& t = job.task;
+      spdlog::info("task {}/{} attempt {} (generation {}, index {}) started", t.run_id(), t.task_id(), t.attempt(),
+                   t.generation(), t.index());
+      const auto t0 = Clock::now();
+      FlightResult result = simulate(t);
+      const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      result.wall_time_s = wall_s;
+      bool ok = result.status == FlightStatus::ok;
+      bool publish = true;
+      {
+        std::lock_guard lock(mutex_);
+        --running_;
+        running_tasks_.erase(key_of(t));
+        held_.erase(key_of(t));
+        if (handed_back_running_.erase(key_of(t))) publish = false;  // already handed back on a 2nd signal
+        (ok ? flights_done_ : flights_failed_)++;
+      }
+      if (publish) {
+        if (ok)
+          spdlog::info("task {}/{} attempt {} ok in {:.3f} s", t.run_id(), t.task_id(), t.attempt(), wall_s);
+        else
+          spdlog::warn("task {}/{} attempt {} failed in {:.3f} s: {}", t.run_id(), t.task_id(), t.attempt(), wall_s,
+                       result.error);
+        write_result(t, result, ok ? idl::RESULT_OK : idl::RESULT_ERROR);
+      }
+      cv_.notify_all();
+      publish_status();
+    }
+  }
+
+  // Never throws: an invalid spec or any failure becomes an error result.
+  static FlightResult simulate(const idl::FlightTask& t) {
+    FlightResult r;
+    try {
+      FlightSpec spec = from_idl(t.spec());
+      return simulate_flight(spec);
+    } catch (const ConfigError& e) {
+      r.error = std::string("invalid flight spec: ") + e.what();
+    } catch (const std::exception& e) {
+      r.error = std::string("flight failed: ") + e.what();
+    } catch (...) {
+      r.error = "flight failed: unknown exception";
+    }
+    r.status = FlightStatus::error;
+    return r;
+  }
+
+  static TaskKey key_of(const idl::FlightTask& t) { return {t.run_id(), t.task_id(), t.attempt()}; }
+
+  void hand_back(const idl::FlightTask& t, const std::string& why) {
+    FlightResult r;
+    r.status = FlightStatus::error;
+    r.error = why;
+    write_result(t, r, idl::RESULT_HANDED_BACK);
+  }
+
+  void write_result(const idl::FlightTask& t, const FlightResult& r, idl::ResultStatus status) {
+    idl::FlightResult w;
+    try {
+      w = to_idl(r);
+    } catch (const std::exception& e) {
+      w = idl::FlightResult{};
+      w.error(std::string("cannot encode result: ") + e.what());
+      status = idl::RESULT_ERROR;
+    }
+    w.run_id(t.run_id());
+    w.task_id(t.task_id());
+    w.attempt(t.attempt());
+    w.worker_id(id_);
+    w.status(status);
+    if (!results_writer_->write(&w)) {
+      spdlog::error("cannot publish the result of task {}/{} attempt {}", t.run_id(), t.task_id(), t.attempt());
+      return;
+    }
+  }
+
+  void publish_status(std::optional<idl::WorkerState> forced = std::nullopt) {
+    idl::WorkerStatus s;
+    {
+      std::lock_guard lock(mutex_);
+      const int busy = running_ + static_cast<int>(queue_.size());
+      s.busy(static_cast<std::uint32_t>(busy));
+      s.free_slots(draining_ ? 0u : static_cast<std::uint32_t>(std::max(0, slots_ - busy)));
+      s.flights_done(flights_done_);
+      s.flights_failed(flights_failed_);
+      const double up_s = std::chrono::duration<double>(Clock::now() - started_).count();
+      s.flights_per_s(up_s > 0 ? static_cast<double>(flights_done_) / up_s : 0.0);
+      s.state(forced ? *forced : draining_ ? idl::WORKER_DRAINING : busy > 0 ? idl::WORKER_BUSY : idl::WORKER_IDLE);
+    }
+    s.worker_id(id_);
+    s.host(host_name());
+    s.pid(static_cast<std::uint32_t>(getpid()));
+    s.version(PRIVFLOCK_VERSION);
+    s.slots(static_cast<std::uint32_t>(slots_));
+    std::lock_guard lock(status_mutex_);
+    s.sequence_number(++status_sequence_);
+    if (!status_writer_->write(&s)) spdlog::warn("cannot publish worker status");
+  }
+
+  void drain() {
+    std::deque<Job> queued;
+    {
+      std::lock_guard lock(mutex_);
+      draining_ = true;
+      queued.swap(queue_);
+      for (auto& j : queued) held_.erase(key_of(j.task));
+    }
+    spdlog::info("stopping: handing back {} queued task(s), finishing {} running", queued.size(), running_count());
+    publish_status();
+    for (auto& j : queued) hand_back(j.task, "worker " + id_ + " is stopping");
+    for (;;) {
+      std::unique_lock lock(mutex_);
+      if (running_ == 0) break;
+      if (g_signals.load() > 1) {  // second signal: hand back what is still running
+        std::vector<TaskKey> running(running_tasks_.begin(), running_tasks_.end());
+        for (auto& k : running) handed_back_running_.insert(k);
+        lock.unlock();
+        spdlog::warn("second signal: handing back {} running task(s)", running.size());
+        for (auto& [run, task, attempt] : running) {
+          idl::FlightTask t;
+          t.run_id(run);
+          t.task_id(task);
+          t.attempt(attempt);
+          hand_back(t, "worker " + id_ + " stopped during the flight");
+        }
+        finish_and_exit();
+      }
+      cv_.wait_for(lock, std::chrono::milliseconds(200));
+    }
+    publish_status(idl::WORKER_STOPPED);
+    flush();
+    idl::WorkerStatus key;
+    key.worker_id(id_);
+    status_writer_->dispose(&key, fdds::HANDLE_NIL);
+    flush();
+    spdlog::info("flock-worker '{}' stopped ({} flights done, {} failed)", id_, flights_done_, flights_failed_);
+  }
+
+  int running_count() {
+    std::lock_guard lock(mutex_);
+    return running_;
+  }
+
+  void flush() {
+    const eprosima::fastrtps::Duration_t wait(3, 0);
+    results_writer_->wait_for_acknowledgments(wait);
+    status_writer_->wait_for_acknowledgments(wait);
+  }
+
+  [[noreturn]] void finish_and_exit() {
+    publish_status(idl::WORKER_STOPPED);
+    flush();
+    spdlog::info("flock-worker '{}' stopped at once", id_);
+    spdlog::shutdown();
+    std::_Exit(0);  // flights cannot be interrupted; the results are out
+  }
+
+  // Constant after construction.
+  const std::string id_;
+  const int slots_;
+  const double lease_s_;
+  const int domain_;
+  dds::Participant participant_;
+  fdds::DataWriter* status_writer_ = nullptr;
+  fdds::DataWriter* results_writer_ = nullptr;
+  fdds::DataReader* tasks_reader_ = nullptr;
+  Clock::time_point started_;
+
+  // Guarded by mutex_ (touched by the listener thread, pool threads, main loop).
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Job> queue_;             // accepted, not started
+  int running_ = 0;
+  std::set<TaskKey> held_;            // queued or running
+  std::set<TaskKey> running_tasks_;
+  std::set<TaskKey> handed_back_running_;
+  bool draining_ = false;
+  bool quit_ = false;
+  std::uint64_t flights_done_ = 0;
+  std::uint64_t flights_failed_ = 0;
+
+  std::mutex status_mutex_;           // orders status publications with their sequence numbers
+  std::uint64_t status_sequence_ = 0;
+
+  std::vector<std::jthread> pool_;    // last: joined first
+};
+
+}  // namespace
+}  // namespace privflock
+
+int main(int argc, char** argv) {
+  using namespace privflock;
+  WorkerOptions o;
+  CLI::App app{
+      "flock-worker: simulates privflock flights for any coordinator on the DDS domain.\n"
+      "Advertises its free slots, runs the flights addressed to it and returns the results.\n"
+      "SIGINT/SIGTERM: hands back queued tasks, finishes running flights and exits 0\n"
+      "(a second signal hands back the running flights too)."};
+  app.add_option("--slots", o.slots, "Flights simulated at once, one thread each (default: number of cores)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--name", o.name, "Worker id shown to coordinators and monitors; must be unique on the domain "
+                                   "(default: HOST:PID)");
+  app.add_option("--domain", o.domain,
+                 "DDS domain id, 0..232 (default: $FLOCK_DOMAIN, else 73; must match the coordinator's)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--profile", o.profile,
+                 "Fast DDS XML profiles file whose default participant profile sets transports and discovery "
+                 "(default: $FASTRTPS_DEFAULT_PROFILES_FILE, else loopback only: SHM + UDP on 127.0.0.1)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--lease", o.lease_s,
+                 "Liveliness lease in seconds: coordinators treat this worker as dead when not heard from "
+                 "for this long; heartbeats every lease/3 (default: 3)")
+      ->check(CLI::Range(0.5, 600.0));
+  CLI11_PARSE(app, argc, argv);
+  if (o.name.find('\'') != std::string::npos) {
+    std::fprintf(stderr, "--name must not contain a quote (')\n");
+    return 2;
+  }
+  if (const char* lvl = std::getenv("SPDLOG_LEVEL"); lvl && std::string(lvl) == "debug")
+    spdlog::set_level(spdlog::level::debug);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    Worker worker(o);
+    return worker.run();
+  } catch (const std::exception& e) {
+    spdlog::error("flock-worker: {}", e.what());
+    return 1;
+  }
+}
