@@ -18,7 +18,7 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev
   # network namespaces for DDS tests, terminal tests
-  iproute2 util-linux tmux procps
+  iproute2 util-linux tmux procps jq
   # weights importer, PyTorch comparison test, plots (Debian's python3)
   python3 python3-numpy python3-torch python3-matplotlib
 )

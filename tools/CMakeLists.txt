@@ -8,3 +8,12 @@ target_link_libraries(flock-sim PRIVATE privflock_worker CLI11::CLI11 nlohmann_j
 # training (train) and data collection from simulated flights (collect).
 add_executable(flock-disc flock_disc.cpp)
 target_link_libraries(flock-disc PRIVATE privflock_coordinator privflock_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# flock-monitor: live dashboard / JSON snapshot / event log of the runs and
+# workers on a DDS domain. The state model and rendering are a library so the
+# unit tests (tests/tools) can use them without DDS.
+add_library(privflock_monitor STATIC monitor_state.cpp monitor_render.cpp)
+target_include_directories(privflock_monitor PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(privflock_monitor PUBLIC privflock_common nlohmann_json::nlohmann_json)
+add_executable(flock-monitor flock_monitor.cpp monitor_dds.cpp monitor_terminal.cpp)
+target_link_libraries(flock-monitor PRIVATE privflock_monitor privflock_common CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -19,9 +19,32 @@ add_test(NAME flock_disc_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/flock_disc_cli.sh $<TARGET_FILE:flock-disc> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
 set_tests_properties(flock_disc_cli PROPERTIES TIMEOUT 300)
 
+# flock-monitor against a fake publisher (flock-test-publisher), real
+# flock-worker processes, a tmux pane and (once it can spawn workers) a real
+# flock-coordinator run. One ctest per case, each on its own DDS domain
+# (150..169); a case whose prerequisites are missing exits 77 (skipped).
+add_executable(flock-test-publisher monitor_publisher.cpp)
+target_link_libraries(flock-test-publisher PRIVATE privflock_common CLI11::CLI11)
+foreach(case late_joiner killed_worker two_runs nothing_seen follow_events dashboard_tmux real_run)
+  add_test(NAME monitor_${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/monitor_cli.sh ${case} $<TARGET_FILE:flock-monitor>
+            $<TARGET_FILE:flock-test-publisher> $<TARGET_FILE:flock-worker> $<TARGET_FILE:flock-coordinator>
+            ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
+  set_tests_properties(monitor_${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endforeach()
+
 # The whole coordinator over DDS with real workers (1/2/3 workers, spawned,
 # the shipped loopback profile, a worker killed, the coordinator killed and resumed).
 add_test(NAME coordinator_dds
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_dds.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
           ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 201 ${PROJECT_SOURCE_DIR}/deploy/fastdds/loopback.xml)
 set_tests_properties(coordinator_dds PROPERTIES TIMEOUT 600)
+
+# Across hosts: a coordinator host, two worker hosts and a discovery-server
+# host built from private namespaces on a private bridge (nshosts.sh); LAN
+# multicast, a cut link, a Discovery Server; workers started by
+# deploy/launch-workers.sh. Domain 221. Skipped (77) where namespaces cannot be made.
+add_test(NAME multihost
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
+          $<TARGET_FILE:flock-monitor> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 221 ${PROJECT_SOURCE_DIR})
+set_tests_properties(multihost PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -1,0 +1,164 @@
+#include "tools/monitor_render.hpp"
+
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+namespace privflock::monitor {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::vector<std::string> lines_of(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+MonitorState busy_state(const TimePoint t0) {
+  MonitorState s(3.0);
+  idl::RunProgress p;
+  p.run_id("run-with-a-rather-long-identifier-that-will-not-fit-0123456789-abcdefghijklmnop");
+  p.experiment_name("paper-reproduction");
+  p.phase(idl::PHASE_EVOLVING);
+  p.generation(3);
+  p.generations_total(8);
+  p.flights_done(40);
+  p.flights_total(108);
+  p.flights_per_s(2.31);
+  p.best_flocking_loss(-0.4123);
+  p.best_genetic_loss(-0.35);
+  p.best_privacy_loss(0.81);
+  p.discriminator_accuracy(0.612);
+  p.eta_s(29);
+  p.best_flocking_history({0.9, 0.5, -0.41});  // generations 0 (initial population), 1, 2
+  p.best_genetic_history({0.8, 0.4, -0.35});
+  s.on_run_sample(p, "c", t0);
+  idl::WorkerStatus w;
+  w.worker_id("a-worker-name-that-is-much-too-long-for-its-column");
+  w.host("a-host-name-that-is-also-too-long.example.org");
+  w.slots(16);
+  w.busy(12);
+  w.flights_done(123456);
+  w.flights_per_s(3.5);
+  w.state(idl::WORKER_BUSY);
+  s.on_worker_sample(w, "w", t0);
+  w.worker_id("w2");
+  s.on_worker_sample(w, "w2", t0);
+  return s;
+}
+
+// Every line fits 80 columns (unicode and ASCII), long names are truncated, and both bars show.
+TEST(MonitorRender, FitsEightyColumnsWithBars) {
+  const TimePoint t0{};
+  MonitorState s = busy_state(t0);
+  for (bool unicode : {true, false}) {
+    RenderOptions o;
+    o.width = 80;
+    o.unicode = unicode;
+    o.clock = "12:00:00";
+    const std::string text = render_dashboard(s, o, t0 + 1s);
+    for (const auto& l : lines_of(text)) EXPECT_LE(display_width(l), 80) << l;
+    EXPECT_NE(text.find("paper-reproduction"), std::string::npos) << text;
+    EXPECT_NE(text.find(unicode ? "\xe2\x96\x88" : "[####"), std::string::npos) << text;  // a filled bar
+    EXPECT_NE(text.find("2/8"), std::string::npos);  // generations 1 and 2 of 8 finished
+    EXPECT_NE(text.find("in generation 3 of 8"), std::string::npos);
+    EXPECT_NE(text.find("40/108"), std::string::npos);
+    EXPECT_NE(text.find("a-worker-name"), std::string::npos);
+    EXPECT_EQ(text.find("a-worker-name-that-is-much-too-long-for-its-column"), std::string::npos);
+    EXPECT_NE(text.find(unicode ? "best \xce\xa5" : "best Y"), std::string::npos);
+    EXPECT_NE(text.find("61.2%"), std::string::npos);
+  }
+}
+
+// Wider terminals use the room; narrow ones are clamped but still bounded.
+TEST(MonitorRender, OtherWidths) {
+  const TimePoint t0{};
+  MonitorState s = busy_state(t0);
+  for (int w : {40, 100, 132}) {
+    RenderOptions o;
+    o.width = w;
+    for (const auto& l : lines_of(render_dashboard(s, o, t0))) EXPECT_LE(display_width(l), w) << l;
+  }
+}
+
+// An empty domain says so, for runs and workers separately; a --run filter names the run.
+TEST(MonitorRender, NothingYet) {
+  MonitorState s;
+  RenderOptions o;
+  o.domain = 73;
+  const std::string text = render_dashboard(s, o, TimePoint{});
+  EXPECT_NE(text.find("no runs on domain 73 yet"), std::string::npos) << text;
+  EXPECT_NE(text.find("no workers on domain 73 yet"), std::string::npos) << text;
+  o.run_filter = "r9";
+  EXPECT_NE(render_dashboard(s, o, TimePoint{}).find("run r9 not seen on domain 73 yet"), std::string::npos);
+}
+
+// A lost worker is shown as LOST and counted in the summary.
+TEST(MonitorRender, LostWorkerShown) {
+  const TimePoint t0{};
+  MonitorState s = busy_state(t0);
+  s.on_writer_gone("w2", "writer unmatched", t0 + 1s);
+  const std::string text = render_dashboard(s, RenderOptions{}, t0 + 2s);
+  EXPECT_NE(text.find("LOST"), std::string::npos) << text;
+  EXPECT_NE(text.find("1 alive, 1 lost"), std::string::npos) << text;
+}
+
+// Height limit: the frame is cut with a note instead of scrolling the terminal.
+TEST(MonitorRender, HeightLimit) {
+  const TimePoint t0{};
+  MonitorState s = busy_state(t0);
+  RenderOptions o;
+  o.height = 6;
+  auto l = lines_of(render_dashboard(s, o, t0));
+  ASSERT_EQ(l.size(), 6u);
+  EXPECT_NE(l.back().find("more lines"), std::string::npos);
+}
+
+// Bars and sparklines: sizes, clamping, scaling from min to max.
+TEST(MonitorRender, BarAndSparkline) {
+  EXPECT_EQ(progress_bar(0.5, 10, false), "#####.....");
+  EXPECT_EQ(progress_bar(2.0, 4, false), "####");
+  EXPECT_EQ(progress_bar(-1, 4, false), "....");
+  EXPECT_EQ(display_width(progress_bar(0.3, 20, true)), 20);
+  EXPECT_EQ(sparkline({1, 2, 3}, 10, false), "_=#");
+  EXPECT_EQ(sparkline({1, 2, 3, 4, 5}, 2, false), "_#");  // the last values only
+  EXPECT_EQ(sparkline({}, 10, true), "");
+  EXPECT_EQ(sparkline({0.0, 1.0}, 10, true), "\xe2\x96\x81\xe2\x96\x88");
+  EXPECT_EQ(truncate("abcdef", 4), "abc~");
+  EXPECT_EQ(truncate("\xce\xa5\xce\xa5\xce\xa5", 2), "\xce\xa5~");
+}
+
+// The JSON snapshot carries every IDL field plus the monitor's own, NaN as null.
+TEST(MonitorRender, SnapshotJson) {
+  const TimePoint t0{};
+  MonitorState s = busy_state(t0);
+  s.on_writer_gone("w2", "writer unmatched", t0 + 1s);
+  auto j = snapshot_json(s, 150, t0 + 2s);
+  EXPECT_EQ(j["domain"], 150);
+  ASSERT_EQ(j["runs"].size(), 1u);
+  auto& r = j["runs"][0];
+  for (const char* k : {"run_id", "experiment_name", "phase", "generation", "generations_total", "flights_done",
+                        "flights_total", "flights_failed", "flights_per_s", "best_flocking_loss",
+                        "best_genetic_loss", "best_privacy_loss", "discriminator_loss", "discriminator_accuracy",
+                        "eta_s", "coordinator_host", "best_flocking_history", "best_genetic_history",
+                        "seconds_since_heard", "coordinator_gone"})
+    EXPECT_TRUE(r.contains(k)) << k;
+  EXPECT_EQ(r["phase"], "evolving");
+  EXPECT_EQ(r["generation"], 3);
+  EXPECT_TRUE(r["discriminator_loss"].is_null() || r["discriminator_loss"].is_number());
+  ASSERT_EQ(j["workers"].size(), 2u);
+  auto& w = j["workers"][1];
+  for (const char* k : {"worker_id", "host", "pid", "version", "slots", "busy", "free_slots", "flights_done",
+                        "flights_failed", "flights_per_s", "state", "sequence_number", "seconds_since_heard",
+                        "lost", "presence"})
+    EXPECT_TRUE(w.contains(k)) << k;
+  EXPECT_EQ(w["worker_id"], "w2");
+  EXPECT_EQ(w["lost"], true);
+  EXPECT_DOUBLE_EQ(w["seconds_since_heard"].get<double>(), 2.0);
+  EXPECT_EQ(snapshot_json(s, 150, t0, "other")["runs"].size(), 0u);
+}
+
+}  // namespace
+}  // namespace privflock::monitor
