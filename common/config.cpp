@@ -1,6 +1,7 @@
 #include "common/config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -522,11 +523,18 @@ Experiment load_experiment(const std::string& path) {
   } catch (const json::parse_error& err) {
     throw ConfigError(path + ": not valid JSON: " + err.what());
   }
+  Experiment e;
   try {
-    return parse_experiment(j);
+    e = parse_experiment(j);
   } catch (const ConfigError& err) {
     throw ConfigError(path + ": " + err.what());
   }
+  // Files named in an experiment are relative to the experiment file's folder.
+  const std::filesystem::path base = std::filesystem::path(path).parent_path();
+  for (std::string* file : {&e.pretrain.weights, &e.cluster.profile}) {
+    if (!file->empty() && std::filesystem::path(*file).is_relative()) *file = (base / *file).lexically_normal().string();
+  }
+  return e;
 }
 
 // ---------------------------------------------------------------------------

@@ -131,3 +131,15 @@ TEST(Config, ShippedExperimentsParse) {
   }
   EXPECT_GE(count, 4);
 }
+
+// Files named in an experiment resolve against the experiment file's folder.
+TEST(Config, RelativePathsResolveAgainstExperimentFolder) {
+  const auto dir = std::filesystem::temp_directory_path() / "privflock_relpaths";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "e.json";
+  { std::ofstream(path) << R"({"pretrain": {"weights": "w/paper.bin"}, "cluster": {"profile": "/abs/p.xml"}})"; }
+  const Experiment e = privflock::load_experiment(path.string());
+  EXPECT_EQ(e.pretrain.weights, (dir / "w/paper.bin").string());
+  EXPECT_EQ(e.cluster.profile, "/abs/p.xml");
+  std::filesystem::remove_all(dir);
+}
