@@ -119,8 +119,8 @@ follow_events)
   pids+=($!)
   "$MON" --follow --json --domain $d >"$tmp/follow.jsonl" 2>/dev/null &
   pids+=($!)
-  sleep 0.5
   "$PUB" --domain $d --run fe-run --name follow-exp --generation 0 --generations-total 3 --step 0.6 --period 0.1 \
+    --wait-readers 2 \
     >"$tmp/pub.log" 2>&1 &
   pids+=($!)
   wait_for "run fe-run finished after" "$tmp/follow.log" 15

@@ -37,6 +37,7 @@ struct Options {
   int workers = 0;
   double period_s = 0.5;
   double duration_s = 0;
+  int wait_readers = 0;  // start only once this many progress readers matched
 };
 
 privflock::idl::RunProgress progress_of(const Options& o, const std::string& run, unsigned gen, std::size_t salt) {
@@ -87,6 +88,8 @@ int main(int argc, char** argv) {
   app.add_option("--workers", o.workers, "Fake workers to publish (fake-w1, ...)");
   app.add_option("--period", o.period_s, "Republish / heartbeat period (s)");
   app.add_option("--duration", o.duration_s, "Exit after this many seconds (0 = at a signal)");
+  app.add_option("--wait-readers", o.wait_readers,
+                 "Start publishing only once this many progress readers matched (at most 30 s)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
@@ -102,6 +105,14 @@ int main(int argc, char** argv) {
   if (!progress || (o.workers > 0 && !workers)) {
     std::fprintf(stderr, "cannot create writers\n");
     return 1;
+  }
+  // Tests that must see the very first sample wait for their monitors here,
+  // however long discovery takes on a loaded machine.
+  for (int i = 0; i < 3000 && !g_stop.load(); ++i) {
+    fdds::PublicationMatchedStatus st;
+    progress->get_publication_matched_status(st);
+    if (st.current_count >= o.wait_readers) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const auto start = std::chrono::steady_clock::now();
   std::uint64_t seq = 0;
