@@ -39,3 +39,13 @@ add_test(NAME coordinator_dds
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_dds.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
           ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 201 ${PROJECT_SOURCE_DIR}/deploy/fastdds/loopback.xml)
 set_tests_properties(coordinator_dds PROPERTIES TIMEOUT 600)
+
+# Across hosts: a coordinator host, two worker hosts and a discovery-server
+# host built from private namespaces on a private bridge (nshosts.sh); LAN
+# multicast (also N = 50 robots), a cut link, a Discovery Server; workers
+# started by deploy/launch-workers.sh. Domains 221-223, only inside its own
+# namespaces. Skipped (77) where namespaces cannot be made.
+add_test(NAME multihost
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
+          $<TARGET_FILE:flock-monitor> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 221 ${PROJECT_SOURCE_DIR})
+set_tests_properties(multihost PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

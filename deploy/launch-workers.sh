@@ -1,0 +1,167 @@
+#!/usr/bin/env bash
+# Starts (or stops) one flock-worker per host over ssh.
+#
+#   deploy/launch-workers.sh HOSTS_FILE [options]
+#
+# HOSTS_FILE: one host per line, as ssh names it (host, user@host, an ssh
+# config alias), optionally followed by that host's slot count; '#' starts a
+# comment, blank lines are ignored:
+#
+#     # name          slots
+#     node1           8
+#     alice@node2             # --slots, else one slot per core
+#
+# Options:
+#   --slots N              slots of hosts whose line has no count (default: the worker's, one per core)
+#   --domain D             DDS domain (default: $FLOCK_DOMAIN, else 73)
+#   --profile FILE         Fast DDS profile, a path on the remote hosts (e.g. .../deploy/fastdds/lan.xml)
+#   --discovery-server A   set ROS_DISCOVERY_SERVER=A on the workers ("ip:port;..."; with discovery-client.xml)
+#   --lease S              the workers' liveliness lease in seconds (flock-worker --lease)
+#   --worker PATH          flock-worker on the remote hosts (default: flock-worker on their PATH)
+#   --state-dir DIR        remote folder for pid and log files (default: $PRIVFLOCK_STATE_DIR, else ~/.privflock)
+#   --ssh CMD              how to reach a host: CMD HOST 'COMMAND LINE' (default: ssh -o BatchMode=yes
+#                          -o ConnectTimeout=10); tests pass an ip-netns / nsenter shim here
+#   --stop                 stop the workers instead (SIGTERM: queued tasks handed back, running flights
+#                          finished; a second SIGTERM after --stop-grace seconds hands those back too,
+#                          SIGKILL after twice that)
+#   --stop-grace S         default 20
+#   --status               only report which hosts run a worker
+#
+# One worker per host and domain: a host whose worker for the domain is
+# already running is left alone, so running the script again is harmless
+# (it starts only the missing ones). The worker is named after the remote
+# host name and writes DIR/flock-worker-HOSTNAME-dDOMAIN.{pid,log} (keyed by
+# host name, so a home folder shared over NFS works). Hosts are handled in
+# parallel; one line per host is printed in file order, then a summary.
+# Exit status: 0 when every host ended in the requested state, 1 otherwise,
+# 2 for a bad command line or hosts file.
+set -euo pipefail
+
+usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; }
+die() { echo "launch-workers: $*" >&2; exit 2; }
+
+hosts_file=""; slots=""; domain="${FLOCK_DOMAIN:-73}"; profile=""; ds=""; lease=""
+worker="flock-worker"; state_dir=""; ssh_cmd="ssh -o BatchMode=yes -o ConnectTimeout=10"
+action=start; grace=20
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --slots) slots="${2:?}"; shift 2 ;;
+    --domain) domain="${2:?}"; shift 2 ;;
+    --profile) profile="${2:?}"; shift 2 ;;
+    --discovery-server) ds="${2:?}"; shift 2 ;;
+    --lease) lease="${2:?}"; shift 2 ;;
+    --worker) worker="${2:?}"; shift 2 ;;
+    --state-dir) state_dir="${2:?}"; shift 2 ;;
+    --ssh) ssh_cmd="${2:?}"; shift 2 ;;
+    --stop) action=stop; shift ;;
+    --status) action=status; shift ;;
+    --stop-grace) grace="${2:?}"; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    -*) die "unknown option $1 (see --help)" ;;
+    *) [ -z "$hosts_file" ] || die "one hosts file only ($hosts_file, $1)"; hosts_file="$1"; shift ;;
+  esac
+done
+[ -n "$hosts_file" ] || { usage >&2; exit 2; }
+[ -r "$hosts_file" ] || die "cannot read hosts file $hosts_file"
+is_uint() { case "$1" in ''|*[!0-9]*) return 1 ;; esac; }
+is_uint "$domain" && [ "$domain" -le 232 ] || die "--domain must be 0..232, got '$domain'"
+[ -z "$slots" ] || is_uint "$slots" || die "--slots must be a whole number, got '$slots'"
+is_uint "$grace" || die "--stop-grace must be whole seconds, got '$grace'"
+case "$ds" in *"'"*) die "--discovery-server must not hold a quote" ;; esac
+
+# Parse the hosts file: "host [slots]".
+hosts=(); host_slots=(); n=0
+while IFS= read -r line || [ -n "$line" ]; do
+  n=$((n + 1))
+  line="${line%%#*}"
+  read -r h s extra <<< "$line" || true
+  [ -n "${h:-}" ] || continue
+  [ -z "${extra:-}" ] || die "$hosts_file:$n: expected 'HOST [SLOTS]', got '$line'"
+  [ -z "${s:-}" ] || is_uint "$s" || die "$hosts_file:$n: slots must be a whole number, got '$s'"
+  hosts+=("$h"); host_slots+=("${s:-$slots}")
+done < "$hosts_file"
+[ ${#hosts[@]} -gt 0 ] || die "no hosts in $hosts_file"
+
+q() { printf "'%s'" "$(printf '%s' "$1" | sed "s/'/'\\\\''/g")"; }  # quote for the remote sh
+
+# The command line run on one host (POSIX sh). Prints one status line.
+remote_script() {  # remote_script SLOTS
+  local s="$1"
+  cat <<EOF
+set -u
+dir=$( [ -n "$state_dir" ] && q "$state_dir" || echo '"${PRIVFLOCK_STATE_DIR:-$HOME/.privflock}"' )
+h=\$(hostname)
+base="\$dir/flock-worker-\$h-d$domain"
+pidf="\$base.pid"; log="\$base.log"
+alive() {
+  [ -f "\$pidf" ] || return 1
+  p=\$(cat "\$pidf" 2>/dev/null); [ -n "\$p" ] || return 1
+  kill -0 "\$p" 2>/dev/null || return 1
+  ps -p "\$p" -o args= 2>/dev/null | grep -q flock-worker
+}
+EOF
+  case "$action" in
+    status) cat <<'EOF'
+if alive; then echo "running (pid $p)"; else echo "not running"; exit 1; fi
+EOF
+      ;;
+    start) cat <<EOF
+mkdir -p "\$dir" || { echo "FAILED: cannot create \$dir"; exit 1; }
+if alive; then echo "already running (pid \$p), left alone"; exit 0; fi
+command -v $(q "$worker") > /dev/null 2>&1 || { echo "FAILED: $worker not found on \$h"; exit 1; }
+FLOCK_DOMAIN=$domain; export FLOCK_DOMAIN
+$( [ -n "$ds" ] && echo "ROS_DISCOVERY_SERVER=$(q "$ds"); export ROS_DISCOVERY_SERVER" )
+echo "== \$(date '+%F %T') starting on \$h" >> "\$log"
+nohup setsid $(q "$worker") --domain $domain --name "\$h" \
+  $( [ -n "$s" ] && echo "--slots $s" ) $( [ -n "$lease" ] && echo "--lease $(q "$lease")" ) \
+  $( [ -n "$profile" ] && echo "--profile $(q "$profile")" ) >> "\$log" 2>&1 < /dev/null &
+p=\$!
+echo "\$p" > "\$pidf"
+sleep 2
+if alive; then echo "started (pid \$p$( [ -n "$s" ] && echo ", $s slots" ))"; exit 0; fi
+rm -f "\$pidf"
+echo "FAILED: the worker exited at once; \$log ends with:"
+tail -n 5 "\$log" | sed 's/^/    /'
+exit 1
+EOF
+      ;;
+    stop) cat <<EOF
+if ! alive; then rm -f "\$pidf"; echo "not running"; exit 0; fi
+kill -TERM "\$p"
+i=0; while alive && [ \$i -lt $((grace * 10)) ]; do sleep 0.1; i=\$((i + 1)); done
+if alive; then kill -TERM "\$p"; i=0; while alive && [ \$i -lt $((grace * 10)) ]; do sleep 0.1; i=\$((i + 1)); done; fi
+if alive; then kill -KILL "\$p"; sleep 0.2; echo "stopped (pid \$p, killed after $((2 * grace)) s)"; else echo "stopped (pid \$p)"; fi
+rm -f "\$pidf"
+EOF
+      ;;
+  esac
+}
+
+read -r -a ssh_argv <<< "$ssh_cmd"
+tmp="$(mktemp -d "${TMPDIR:-/tmp}/launch-workers.XXXXXX")"
+trap 'rm -rf "$tmp"' EXIT
+jobs_pids=()
+for i in "${!hosts[@]}"; do
+  (
+    rc=0
+    out="$("${ssh_argv[@]}" "${hosts[$i]}" "$(remote_script "${host_slots[$i]}")" 2>&1 < /dev/null)" || rc=$?
+    [ -n "$out" ] || out="FAILED: no answer (ssh exit $rc)"
+    [ $rc -eq 0 ] || case "$out" in FAILED*|"not running"*) ;; *) out="FAILED (exit $rc): $out" ;; esac
+    printf '%s\n' "$out" > "$tmp/$i.out"; echo $rc > "$tmp/$i.rc"
+  ) &
+  jobs_pids+=($!)
+done
+for p in "${jobs_pids[@]}"; do wait "$p" || true; done
+
+bad=0; declare -A count=()
+for i in "${!hosts[@]}"; do
+  out="$(cat "$tmp/$i.out")"; rc="$(cat "$tmp/$i.rc")"
+  printf '%s: %s\n' "${hosts[$i]}" "$out"
+  [ "$rc" = 0 ] || bad=$((bad + 1))
+  first="${out%%$'\n'*}"; key="${first%% (*}"; key="${key%%:*}"; key="${key%%,*}"
+  count[$key]=$(( ${count[$key]:-0} + 1 ))
+done
+summary=""
+for k in "${!count[@]}"; do summary+="${summary:+, }${count[$k]} $k"; done
+echo "launch-workers ($action, domain $domain): ${#hosts[@]} host(s): $summary"
+[ $bad -eq 0 ]

@@ -1,0 +1,113 @@
+# shellcheck shell=bash
+# Simulated hosts for multi-host tests (source it; bash). Every "host" is a set
+# of private namespaces held open by one sleeping process: its own network
+# namespace (lo + eth0 on a private bridge), its own mount namespace with a
+# private /dev/shm (so no shared memory crosses hosts, as between real
+# machines), and its own UTS namespace (its own hostname, so Fast DDS computes
+# a distinct host id). The bridge lives in a "switch" namespace of its own.
+# Nothing is created in the caller's network namespace and nothing touches
+# the machine's real interfaces; ns_cleanup kills the holders and every
+# namespace, veth and bridge disappears with them.
+#
+#   ns_init WORKDIR            the switch (bridge br0) and WORKDIR/hosts/
+#   ns_host NAME ADDR/PREFIX   a host on the bridge (eth0 = ADDR)
+#   ns_exec NAME CMD...        run CMD on host NAME (like ssh NAME CMD)
+#   ns_link NAME up|down       plug / unplug NAME's cable (the switch side)
+#   ns_multicast NAME on|off   allow / forbid multicast to and from NAME (eth0 and switch port)
+#   ns_cleanup                 kill everything started on the hosts, and the hosts
+#
+# WORKDIR/hosts/NAME.pid holds the holder's pid; tests/integration/nshost-ssh
+# turns that into an ssh-like command for deploy/launch-workers.sh --ssh.
+
+ns_dir=""
+ns_pids=()
+
+ns_holder() {  # ns_holder FLAGS... : start a sleeping holder in new namespaces; its pid in $ns_last
+  unshare "$@" sh -c 'exec sleep 100000' > /dev/null 2>&1 &
+  ns_last=$!
+  ns_pids+=("$ns_last")
+}
+
+ns_wait_holder() {  # ns_wait_holder PID: wait until PID runs in its own namespaces
+  local self; self="$(readlink /proc/self/ns/net)"
+  for _ in $(seq 1 200); do
+    if [ "$(readlink "/proc/$1/ns/net" 2>/dev/null)" != "$self" ] &&
+       [ "$(cat "/proc/$1/comm" 2>/dev/null)" = sleep ]; then return 0; fi
+    sleep 0.01
+  done
+  return 1
+}
+
+ns_init() {
+  ns_dir="$1"
+  mkdir -p "$ns_dir/hosts"
+  local sw; ns_holder -n; sw=$ns_last
+  ns_wait_holder "$sw" || return 1
+  echo "$sw" > "$ns_dir/hosts/switch.pid"
+  nsenter -t "$sw" -n sh -ec '
+    ip link set lo up
+    ip link add br0 type bridge mcast_snooping 0
+    ip link set br0 up'
+}
+
+ns_pid() { cat "$ns_dir/hosts/$1.pid"; }
+
+ns_host() {  # ns_host NAME ADDR/PREFIX
+  local name="$1" addr="$2" pid sw
+  sw="$(ns_pid switch)"
+  ns_holder -n -m -u --propagation private; pid=$ns_last
+  ns_wait_holder "$pid" || return 1
+  echo "$pid" > "$ns_dir/hosts/$name.pid"
+  nsenter -t "$pid" -m -u sh -ec "mount -t tmpfs -o size=512m,mode=1777 tmpfs /dev/shm; hostname '$name'"
+  nsenter -t "$sw" -n ip link add "p-$name" type veth peer name eth0 netns "$pid"
+  nsenter -t "$sw" -n sh -ec "ip link set 'p-$name' master br0; ip link set 'p-$name' up"
+  nsenter -t "$pid" -n sh -ec "
+    ip link set lo up
+    ip addr add '$addr' dev eth0
+    ip link set eth0 up
+    ip route add 224.0.0.0/4 dev eth0"
+}
+
+ns_exec() {  # ns_exec NAME CMD...
+  local pid; pid="$(ns_pid "$1")"; shift
+  nsenter -t "$pid" -n -m -u -- "$@"
+}
+
+ns_link() { nsenter -t "$(ns_pid switch)" -n ip link set "p-$1" "$2"; }
+
+ns_multicast() {  # ns_multicast NAME on|off: the host's eth0 and its switch port (mcast_flood)
+  nsenter -t "$(ns_pid switch)" -n bridge link set dev "p-$1" mcast_flood "$2"
+  if [ "$2" = off ]; then
+    ns_exec "$1" sh -c 'ip link set eth0 multicast off; ip route del 224.0.0.0/4 dev eth0 2>/dev/null || true'
+  else
+    ns_exec "$1" sh -c 'ip link set eth0 multicast on; ip route replace 224.0.0.0/4 dev eth0'
+  fi
+}
+
+ns_procs() {  # pids of every process running in a host's network namespace (not the holder)
+  local f ns p
+  for f in "$ns_dir"/hosts/*.pid; do
+    [ -f "$f" ] || continue
+    p="$(cat "$f")"
+    ns="$(readlink "/proc/$p/ns/net" 2>/dev/null)" || continue
+    for d in /proc/[0-9]*; do
+      [ "${d#/proc/}" = "$p" ] && continue
+      [ "$(readlink "$d/ns/net" 2>/dev/null)" = "$ns" ] && echo "${d#/proc/}"
+    done
+  done
+}
+
+ns_cleanup() {
+  local p
+  if [ -n "$ns_dir" ]; then
+    for p in $(ns_procs); do kill -TERM "$p" 2>/dev/null || true; done
+    sleep 0.3
+    for p in $(ns_procs); do kill -KILL "$p" 2>/dev/null || true; done
+  fi
+  if [ -n "$ns_dir" ]; then
+    for f in "$ns_dir"/hosts/*.pid; do [ -f "$f" ] && ns_pids+=("$(cat "$f")"); done
+  fi
+  for p in "${ns_pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  for p in "${ns_pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  ns_pids=()
+}
