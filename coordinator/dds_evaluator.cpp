@@ -52,7 +52,10 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     fdds::InstanceHandle_t instance;  // its WorkerStatus instance
     std::uint64_t last_sequence = 0;  // of the newest WorkerStatus
     std::uint32_t slots = 0;
+    std::uint32_t prefetch = 0;       // tasks it queues beyond its slots
+    std::uint32_t busy = 0;           // tasks it held (running + queued), all runs
     std::uint32_t free_slots = 0;     // as advertised in the newest WorkerStatus
+    std::uint32_t accepting = 0;      // tasks it takes (free slots + free queue places), same status
     std::uint32_t sent_since_status = 0;  // attempts sent after that status arrived
     std::uint64_t blocked_until_sequence = 0;  // after a hand-back: wait for a newer status
     int in_flight = 0;                // live attempts of this run on it
@@ -65,6 +68,7 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
   struct Attempt {
     std::string worker;
     Clock::time_point deadline;
+    double allowed_s = 0;  // deadline - dispatch time
   };
 
   struct TaskState {
@@ -180,14 +184,19 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
       if (st.sequence_number() != w.last_sequence) w.sent_since_status = 0;
       w.last_sequence = st.sequence_number();
       w.slots = st.slots();
+      w.prefetch = st.prefetch();
+      w.busy = st.busy();
       w.free_slots = st.free_slots();
+      w.accepting = st.accepting();
       w.last_heard = Clock::now();
       if (st.state() == idl::WORKER_STOPPED) {
         if (w.alive) lose_worker(st.worker_id(), w, "it stopped");
         continue;
       }
       w.alive = true;
-      if (!was_alive) spdlog::info("worker '{}' on {} joined ({} slots)", st.worker_id(), st.host(), st.slots());
+      if (!was_alive)
+        spdlog::info("worker '{}' on {} joined ({} slots, prefetch {})", st.worker_id(), st.host(), st.slots(),
+                     st.prefetch());
     }
     cv.notify_all();
   }
@@ -368,16 +377,36 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     return w.alive && !w.banned && task_readers.count(w.participant) && result_writers.count(w.participant);
   }
 
+  // Attempts `w` takes now: what it advertised (free slots plus free queue
+  // places) less what was sent since, and never more than slots + prefetch of
+  // this run's attempts on it.
   int credit(const Worker& w) const {
     if (!worker_ready(w) || w.last_sequence < w.blocked_until_sequence) return 0;
-    const int advertised = static_cast<int>(w.free_slots) - static_cast<int>(w.sent_since_status);
-    const int own_limit = static_cast<int>(w.slots) - w.in_flight;
+    const int accepts = static_cast<int>(std::max(w.free_slots, w.accepting));  // accepting 0: an older publisher
+    const int advertised = accepts - static_cast<int>(w.sent_since_status);
+    const int own_limit = static_cast<int>(w.slots + w.prefetch) - w.in_flight;
     return std::max(0, std::min(advertised, own_limit));
+  }
+
+  // The part of credit() that starts running at once (free slots, not queue places).
+  int run_credit(const Worker& w) const {
+    const int free_now = std::min(static_cast<int>(w.free_slots) - static_cast<int>(w.sent_since_status),
+                                  static_cast<int>(w.slots) - w.in_flight);
+    return std::max(0, std::min(credit(w), free_now));
   }
 
   double deadline_s(const TaskState& t) const {
     const double s_per_sim_s = measured_count >= 3 ? measured_s_per_sim_s : 1.0 / kAssumedRealTimeFactor;
     return std::max(cluster.task_timeout_min_s, cluster.task_timeout_factor * t.sim_s * s_per_sim_s);
+  }
+
+  // Deadline of an attempt sent now to `w`. A queued attempt starts only after
+  // the flights ahead of it: with `ahead` tasks held there (as far as known) it
+  // may wait ahead / slots flights, so it gets one more deadline_s per such wait.
+  double attempt_deadline_s(const TaskState& t, const Worker& w) const {
+    const int ahead = std::max(w.in_flight, static_cast<int>(w.busy + w.sent_since_status));
+    const int waits = ahead / static_cast<int>(std::max(1u, w.slots));
+    return deadline_s(t) * (1 + waits);
   }
 
   // Heartbeat timeouts and attempt deadlines.
@@ -397,7 +426,7 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
         ++counters.timeouts;
         ++counters.failed_attempts;
         t.failed.insert(it->first);
-        t.last_error = "no result from " + it->second.worker + " within " + std::to_string(deadline_s(t)) + " s";
+        t.last_error = "no result from " + it->second.worker + " within " + std::to_string(it->second.allowed_s) + " s";
         spdlog::warn("task {}/{} attempt {} on '{}' missed its deadline", run_id, t.task->task_id, it->first,
                      it->second.worker);
         auto next = std::next(it);
@@ -409,7 +438,12 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     }
   }
 
-  // Picks attempts to send: round-robin over workers with credit, one task per worker per round.
+  // Picks attempts to send, round-robin over workers with credit, one task per
+  // worker per round: first into free slots (so an idle worker is never left
+  // idle while another queues), then into queue places (prefetch). The last
+  // tasks of a batch (fewer than there are workers) are not queued ahead: they
+  // go to whichever worker frees a slot first, as with a shared in-process
+  // queue, rather than waiting behind a flight on a worker that turned out slower.
   std::vector<Send> plan(Clock::time_point now) {
     std::vector<Send> sends;
     if (ready.empty()) return sends;
@@ -419,38 +453,47 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     if (ids.empty()) return sends;
     std::rotate(ids.begin(), ids.begin() + static_cast<long>(round_robin % ids.size()), ids.end());
     ++round_robin;
-    bool any = true;
-    while (any && !ready.empty()) {
-      any = false;
-      for (const auto& id : ids) {
-        if (ready.empty()) break;
-        Worker& w = workers[id];
-        if (credit(w) <= 0) continue;
-        const std::size_t i = ready.front();
-        ready.pop_front();
-        TaskState& t = batch[i];
-        t.queued = false;
-        const std::uint32_t attempt = ++t.attempts_sent;
-        if (attempt > 1) ++counters.redispatched;
-        ++counters.dispatched;
-        t.live[attempt] = Attempt{id, now + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>(deadline_s(t)))};
-        t.sent_to.insert(id);
-        ++w.in_flight;
-        ++w.sent_since_status;
-        idl::FlightTask task;
-        task.run_id(run_id);
-        task.task_id(t.task->task_id);
-        task.worker_id(id);
-        task.attempt(attempt);
-        task.generation(static_cast<std::uint32_t>(t.task->generation));
-        task.index(static_cast<std::uint32_t>(t.task->index));
-        task.spec(t.wire_spec);
-        sends.push_back(Send{std::move(task)});
-        any = true;
+    const std::size_t tail = static_cast<std::size_t>(ready_count());
+    for (int pass = 0; pass < 2 && !ready.empty(); ++pass) {
+      bool any = true;
+      while (any && !ready.empty()) {
+        any = false;
+        for (const auto& id : ids) {
+          if (ready.empty() || (pass == 1 && ready.size() < tail)) break;
+          Worker& w = workers[id];
+          if ((pass == 0 ? run_credit(w) : credit(w)) <= 0) continue;
+          sends.push_back(send(id, w, now));
+          any = true;
+        }
       }
     }
     return sends;
+  }
+
+  // Makes the next ready task an attempt on worker `id`.
+  Send send(const std::string& id, Worker& w, Clock::time_point now) {
+    const std::size_t i = ready.front();
+    ready.pop_front();
+    TaskState& t = batch[i];
+    t.queued = false;
+    const std::uint32_t attempt = ++t.attempts_sent;
+    if (attempt > 1) ++counters.redispatched;
+    ++counters.dispatched;
+    const double allowed_s = attempt_deadline_s(t, w);
+    t.live[attempt] = Attempt{
+        id, now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(allowed_s)), allowed_s};
+    t.sent_to.insert(id);
+    ++w.in_flight;
+    ++w.sent_since_status;
+    idl::FlightTask task;
+    task.run_id(run_id);
+    task.task_id(t.task->task_id);
+    task.worker_id(id);
+    task.attempt(attempt);
+    task.generation(static_cast<std::uint32_t>(t.task->generation));
+    task.index(static_cast<std::uint32_t>(t.task->index));
+    task.spec(t.wire_spec);
+    return Send{std::move(task)};
   }
 
   // Why seen workers are not ready, for the waiting log ("" when none).
@@ -591,8 +634,8 @@ std::vector<EvalOutcome> DdsEvaluator::evaluate(std::span<const EvalTask> tasks,
     std::vector<std::size_t> finished;
     finished.swap(m.finished);
     if (!m.ready.empty() && m.ready_count() == 0 && now >= next_log) {
-      spdlog::info("waiting for workers on domain {} ... ({} task(s) queued)", m.participant.domain(),
-                   m.ready.size());
+      spdlog::info("waiting for workers on domain {} ... ({} task(s) queued){}", m.participant.domain(),
+                   m.ready.size(), m.not_ready_reasons());
       next_log = now + std::chrono::seconds(10);
     }
     if (!sends.empty() || !finished.empty()) {

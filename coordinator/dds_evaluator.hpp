@@ -2,17 +2,23 @@
 // processes (DESIGN.md "DDS"). Same outputs as LocalEvaluator (a result is a
 // pure function of its spec); only speed and fault tolerance differ.
 //
-// Dispatch is pull-based: a task goes only to a worker that advertised a free
-// slot (WorkerStatus), addressed to that one worker, never more than it
-// advertised and never more than its slots, round-robin across workers, so
-// several runs (different run ids) can share one pool. A worker that receives
-// more than it can hold hands the surplus back; the task is queued again.
+// Dispatch is pull-based: a task goes only to a worker that advertised room
+// for it (WorkerStatus free_slots / accepting), addressed to that one worker,
+// never more than it advertised and never more than its slots + prefetch of
+// this run at once, round-robin across workers, free slots before queue places,
+// so several runs (different run ids) can share one pool. Queue-ahead
+// (prefetch) lets a worker start its next flight the instant one ends. A
+// worker that receives more than it can hold hands the surplus back; the task
+// is queued again.
 //
 // Failure handling:
 // - a worker not heard from within the lease (no heartbeat, or Fast DDS reports
 //   its writers lost) is dead: its tasks are dispatched again at once;
 // - an attempt past its deadline, max(task_timeout_min_s, task_timeout_factor ×
-//   expected wall time), is dispatched again (a late result still counts);
+//   expected wall time), is dispatched again (a late result still counts); an
+//   attempt that will wait in a worker's queue gets one such deadline more per
+//   round of flights ahead of it (queued attempts count as in flight: a lost
+//   worker's queued tasks are dispatched again too);
 // - results are idempotent by (run id, task id): the first valid ok result wins,
 //   later ones are counted as duplicates; results of other runs, of unknown
 //   tasks, from workers the task was not sent to, or failing result_problem()

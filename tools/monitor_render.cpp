@@ -309,6 +309,8 @@ json snapshot_json(const MonitorState& st, int domain, TimePoint now, const std:
                        {"slots", s.slots()},
                        {"busy", s.busy()},
                        {"free_slots", s.free_slots()},
+                       {"prefetch", s.prefetch()},
+                       {"accepting", s.accepting()},
                        {"flights_done", s.flights_done()},
                        {"flights_failed", s.flights_failed()},
                        {"flights_per_s", number_or_null(s.flights_per_s())},

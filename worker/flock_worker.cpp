@@ -4,10 +4,16 @@
 // change and as a heartbeat every lease/3), reads the tasks addressed to it
 // through a content filter on worker_id, simulates them on a pool of `slots`
 // threads and publishes one result per task attempt on "privflock/results".
-// It serves every run on the domain. A task beyond its free slots, or one that
-// arrives while stopping, is handed back (RESULT_HANDED_BACK). SIGINT/SIGTERM:
-// stop taking work, hand back queued tasks, finish running flights, exit 0; a
-// second signal hands back the running ones too and exits at once.
+// It serves every run on the domain.
+//
+// Queue-ahead (--prefetch K, default 1): it accepts up to slots + K tasks and
+// advertises that (WorkerStatus.prefetch / accepting), so a finished flight is
+// followed by the next one at once instead of after a result -> status ->
+// dispatch round trip. Queued tasks start in FIFO order, alternating between
+// runs when several runs have tasks queued here. A task beyond slots + K, or
+// one that arrives while stopping, is handed back (RESULT_HANDED_BACK).
+// SIGINT/SIGTERM: stop taking work, hand back queued tasks, finish running
+// flights, exit 0; a second signal hands back the running ones too and exits at once.
 #include <unistd.h>
 
 #include <atomic>
@@ -50,6 +56,7 @@ extern "C" void on_signal(int) { g_signals.fetch_add(1); }
 
 struct WorkerOptions {
   int slots = 0;                // flights at once (threads); 0 = one per core
+  int prefetch = 1;             // tasks accepted beyond `slots`, queued to start the instant a slot frees
   std::string name;             // worker id; "" = host:pid
   std::optional<int> domain;    // DDS domain; unset = FLOCK_DOMAIN or 73
   std::string profile;          // Fast DDS XML profiles file
@@ -69,6 +76,7 @@ class Worker : public fdds::DataReaderListener {
   explicit Worker(const WorkerOptions& o)
       : id_(o.name.empty() ? host_name() + ":" + std::to_string(getpid()) : o.name),
         slots_(o.slots > 0 ? o.slots : std::max(1u, std::thread::hardware_concurrency())),
+        prefetch_(std::max(0, o.prefetch)),
         lease_s_(o.lease_s),
         domain_(dds::resolve_domain(o.domain, ClusterConfig{}.domain)),
         participant_(dds::ParticipantSettings{domain_, o.profile, o.lease_s, "flock-worker " + id_}) {
@@ -84,8 +92,8 @@ class Worker : public fdds::DataReaderListener {
     if (!status_writer_ || !results_writer_ || !tasks_reader_)
       throw std::runtime_error("cannot create the worker's DDS readers/writers");
     started_ = Clock::now();
-    spdlog::info("flock-worker '{}' joined DDS domain {} with {} slot{}{}", id_, domain_, slots_,
-                 slots_ == 1 ? "" : "s", o.profile.empty() ? "" : " (profile " + o.profile + ")");
+    spdlog::info("flock-worker '{}' joined DDS domain {} with {} slot{}, prefetch {}{}", id_, domain_, slots_,
+                 slots_ == 1 ? "" : "s", prefetch_, o.profile.empty() ? "" : " (profile " + o.profile + ")");
     publish_status();
     for (int i = 0; i < slots_; ++i) pool_.emplace_back([this] { run_pool(); });
   }
@@ -138,8 +146,8 @@ class Worker : public fdds::DataReaderListener {
       if (held_.count(key)) return;  // a repeat of a task this worker holds
       if (draining_)
         refuse = "worker " + id_ + " is stopping";
-      else if (static_cast<int>(queue_.size()) + running_ >= slots_)
-        refuse = "worker " + id_ + " has no free slot";
+      else if (static_cast<int>(queue_.size()) + running_ >= slots_ + prefetch_)
+        refuse = "worker " + id_ + " has no free slot or queue place";
       else {
         held_.insert(key);
         queue_.push_back(Job{std::move(task)});
@@ -154,6 +162,24 @@ class Worker : public fdds::DataReaderListener {
     publish_status();
   }
 
+  // The next queued job, marked running (caller holds mutex_). FIFO, except that
+  // when several runs have tasks queued, it skips to the oldest one of a run
+  // other than the one started last, so runs sharing this worker alternate.
+  Job start_next_locked() {
+    auto it = queue_.begin();
+    for (auto j = queue_.begin(); j != queue_.end(); ++j)
+      if (j->task.run_id() != last_started_run_) {
+        it = j;
+        break;
+      }
+    Job job = std::move(*it);
+    queue_.erase(it);
+    ++running_;
+    running_tasks_.insert(key_of(job.task));
+    last_started_run_ = job.task.run_id();
+    return job;
+  }
+
   void run_pool() {
     for (;;) {
       Job job;
@@ -161,40 +187,55 @@ class Worker : public fdds::DataReaderListener {
         std::unique_lock lock(mutex_);
         cv_.wait(lock, [&] { return quit_ || (!queue_.empty() && !draining_); });
         if (quit_) return;
-        job = std::move(queue_.front());
-        queue_.pop_front();
-        ++running_;
-        running_tasks_.insert(key_of(job.task));
+        job = start_next_locked();
       }
-      publish_status();
-      const idl::FlightTask& t = job.task;
-      spdlog::info("task {}/{} attempt {} (generation {}, index {}) started", t.run_id(), t.task_id(), t.attempt(),
-                   t.generation(), t.index());
-      const auto t0 = Clock::now();
-      FlightResult result = simulate(t);
-      const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-      result.wall_time_s = wall_s;
-      bool ok = result.status == FlightStatus::ok;
-      bool publish = true;
-      {
-        std::lock_guard lock(mutex_);
-        --running_;
-        running_tasks_.erase(key_of(t));
-        held_.erase(key_of(t));
-        if (handed_back_running_.erase(key_of(t))) publish = false;  // already handed back on a 2nd signal
-        (ok ? flights_done_ : flights_failed_)++;
+      // No status here: starting a queued task changes neither busy nor
+      // accepting, and on_task published the acceptance already.
+      // Flights back to back: the next queued one is taken as soon as one ends,
+      // before its result is published; one status covers both changes.
+      while (run_job(job)) {
       }
-      if (publish) {
-        if (ok)
-          spdlog::info("task {}/{} attempt {} ok in {:.3f} s", t.run_id(), t.task_id(), t.attempt(), wall_s);
-        else
-          spdlog::warn("task {}/{} attempt {} failed in {:.3f} s: {}", t.run_id(), t.task_id(), t.attempt(), wall_s,
-                       result.error);
-        write_result(t, result, ok ? idl::RESULT_OK : idl::RESULT_ERROR);
-      }
-      cv_.notify_all();
-      publish_status();
     }
+  }
+
+  // Simulates `job`, then publishes its result and a status. When a queued job
+  // can start at once (checked under the lock that ends this one), it is
+  // marked running there and returned in `job` (true); false when the pool
+  // thread must wait for work.
+  bool run_job(Job& job) {
+    const idl::FlightTask t = std::move(job.task);
+    spdlog::info("task {}/{} attempt {} (generation {}, index {}) started", t.run_id(), t.task_id(), t.attempt(),
+                 t.generation(), t.index());
+    const auto t0 = Clock::now();
+    FlightResult result = simulate(t);
+    const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    result.wall_time_s = wall_s;
+    const bool ok = result.status == FlightStatus::ok;
+    bool publish = true;
+    bool next = false;
+    {
+      std::lock_guard lock(mutex_);
+      --running_;
+      running_tasks_.erase(key_of(t));
+      held_.erase(key_of(t));
+      if (handed_back_running_.erase(key_of(t))) publish = false;  // already handed back on a 2nd signal
+      (ok ? flights_done_ : flights_failed_)++;
+      if (!quit_ && !draining_ && !queue_.empty()) {
+        job = start_next_locked();  // running from now on: a drain no longer hands it back
+        next = true;
+      }
+    }
+    if (publish) {
+      write_result(t, result, ok ? idl::RESULT_OK : idl::RESULT_ERROR);
+      if (ok)
+        spdlog::info("task {}/{} attempt {} ok in {:.3f} s", t.run_id(), t.task_id(), t.attempt(), wall_s);
+      else
+        spdlog::warn("task {}/{} attempt {} failed in {:.3f} s: {}", t.run_id(), t.task_id(), t.attempt(), wall_s,
+                     result.error);
+    }
+    cv_.notify_all();
+    publish_status();
+    return next;
   }
 
   // Never throws: an invalid spec or any failure becomes an error result.
@@ -250,6 +291,8 @@ class Worker : public fdds::DataReaderListener {
       const int busy = running_ + static_cast<int>(queue_.size());
       s.busy(static_cast<std::uint32_t>(busy));
       s.free_slots(draining_ ? 0u : static_cast<std::uint32_t>(std::max(0, slots_ - busy)));
+      s.prefetch(static_cast<std::uint32_t>(prefetch_));
+      s.accepting(draining_ ? 0u : static_cast<std::uint32_t>(std::max(0, slots_ + prefetch_ - busy)));
       s.flights_done(flights_done_);
       s.flights_failed(flights_failed_);
       const double up_s = std::chrono::duration<double>(Clock::now() - started_).count();
@@ -327,6 +370,7 @@ class Worker : public fdds::DataReaderListener {
   // Constant after construction.
   const std::string id_;
   const int slots_;
+  const int prefetch_;
   const double lease_s_;
   const int domain_;
   dds::Participant participant_;
@@ -343,6 +387,7 @@ class Worker : public fdds::DataReaderListener {
   std::set<TaskKey> held_;            // queued or running
   std::set<TaskKey> running_tasks_;
   std::set<TaskKey> handed_back_running_;
+  std::string last_started_run_;      // run of the job started last (queue alternation)
   bool draining_ = false;
   bool quit_ = false;
   std::uint64_t flights_done_ = 0;
@@ -369,6 +414,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--name", o.name, "Worker id shown to coordinators and monitors; must be unique on the domain "
                                    "(default: HOST:PID)");
+  app.add_option("--prefetch", o.prefetch,
+                 "Tasks accepted beyond --slots and queued, so the next flight starts the instant one ends "
+                 "(0 = none; queued tasks are handed back on SIGTERM) (default: 1)")
+      ->check(CLI::Range(0, 1024));
   app.add_option("--domain", o.domain,
                  "DDS domain id, 0..232 (default: $FLOCK_DOMAIN, else 73; must match the coordinator's)")
       ->check(CLI::Range(0, 232));

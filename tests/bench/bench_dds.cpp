@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -36,8 +37,11 @@ namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
-const std::string kWorkerExe = FLOCK_WORKER_EXE;
+// BENCH_WORKER_EXE overrides the flock-worker binary (e.g. an older build, for a side-by-side run).
+const std::string kWorkerExe = std::getenv("BENCH_WORKER_EXE") ? std::getenv("BENCH_WORKER_EXE") : FLOCK_WORKER_EXE;
 const std::string kLogDir = "/tmp/privflock-bench-logs";
+// BENCH_DOMAIN moves the three benchmark domains (default 121, 122, 123) to D, D+1, D+2.
+const int kDomainBase = std::getenv("BENCH_DOMAIN") ? std::atoi(std::getenv("BENCH_DOMAIN")) : 121;
 std::string g_self;  // this binary, for the fake worker
 
 ClusterConfig bench_cluster() {
@@ -52,6 +56,17 @@ pdds::ParticipantSettings settings(int domain) {
   s.domain = domain;
   s.name = "bench coordinator";
   return s;
+}
+
+// One flock-worker x 1 slot; BENCH_PREFETCH=K passes --prefetch K (unset: the worker's default).
+std::unique_ptr<WorkerProcess> bench_worker(int domain, const std::string& name) {
+  std::vector<std::string> args{kWorkerExe, "--domain", std::to_string(domain), "--name", name, "--slots", "1",
+                                "--lease", "3"};
+  if (const char* k = std::getenv("BENCH_PREFETCH"); k && *k) {
+    args.push_back("--prefetch");
+    args.push_back(k);
+  }
+  return std::make_unique<WorkerProcess>(args, kLogDir, name);
 }
 
 std::uint64_t g_task_id = 1;  // unique task ids across iterations
@@ -78,10 +93,10 @@ void BM_Flights_Local2Threads(benchmark::State& state) {
 }
 
 void BM_Flights_Dds2Workers(benchmark::State& state) {
-  const int domain = 121;
+  const int domain = kDomainBase;
   const auto tasks = throughput_flights(state);
   DdsEvaluator eval(settings(domain), "bench-flights", bench_cluster(), expected_samples);
-  WorkerProcess a(kWorkerExe, domain, "bench-a", 1, 3, kLogDir), b(kWorkerExe, domain, "bench-b", 1, 3, kLogDir);
+  auto a = bench_worker(domain, "bench-a"), b = bench_worker(domain, "bench-b");
   if (!eval.wait_for_workers(30s, 2)) state.SkipWithError("workers did not join");
   for (auto _ : state) benchmark::DoNotOptimize(eval.evaluate(renumbered(tasks), nullptr));
   state.counters["flights_per_s"] =
@@ -115,10 +130,10 @@ void BM_Simulate_TrivialFlight(benchmark::State& state) {
 }
 
 void BM_RoundTrip_TrivialFlight(benchmark::State& state) {
-  const int domain = 122;
+  const int domain = kDomainBase + 1;
   const auto tasks = trivial_flight();
   DdsEvaluator eval(settings(domain), "bench-rtt", bench_cluster(), expected_samples);
-  WorkerProcess w(kWorkerExe, domain, "bench-rtt", 1, 3, kLogDir);
+  auto w = bench_worker(domain, "bench-rtt");
   if (!eval.wait_for_workers(30s, 1)) state.SkipWithError("worker did not join");
   for (int i = 0; i < 20; ++i) eval.evaluate(renumbered(tasks), nullptr);  // warm up
   std::vector<double> ms;
@@ -150,7 +165,7 @@ double rss_mb() {
 constexpr int kIngestSamples = 241;  // S for the default 3-minute flight: 241 x 9 x 3 floats = 26 KB
 
 void BM_Ingest_26KB_Results(benchmark::State& state) {
-  const int domain = 123;
+  const int domain = kDomainBase + 2;
   const int batch_size = static_cast<int>(state.range(0));
   DdsEvaluator eval(settings(domain), "bench-ingest", bench_cluster(), kIngestSamples);
   WorkerProcess fake({g_self, "--fake-worker", std::to_string(domain)}, kLogDir, "fake-worker");

@@ -129,6 +129,8 @@ TEST(Wire, StatusTypesCdrRoundTrip) {
   s.worker_id("host-1/123");
   s.slots(4);
   s.free_slots(3);
+  s.prefetch(2);
+  s.accepting(5);
   s.state(idl::WORKER_BUSY);
   EXPECT_EQ(cdr_round_trip<idl::WorkerStatusPubSubType>(s), s);
   idl::RunProgress p;

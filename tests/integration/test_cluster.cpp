@@ -171,6 +171,48 @@ TEST(Cluster, SigtermHandsBackAndExitsZero) {
   EXPECT_TRUE(b.running());
 }
 
+// Pins: a SIGTERMed worker hands back the tasks queued ahead (--prefetch) at
+// once, finishes its running flight and exits 0; every task still completes,
+// identical, on the other worker, none waiting for a deadline.
+TEST(Cluster, SigtermHandsBackQueuedTasks) {
+  ShmCleaner cleaner;
+  const int domain = 112;
+  auto tasks = short_flights(24, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "term-queue", test_cluster(), expected_samples);
+  WorkerProcess a({kWorkerExe, "--domain", std::to_string(domain), "--name", "queuer", "--slots", "1", "--prefetch",
+                   "3", "--lease", std::to_string(kLease_s)},
+                  kLogDir, "queuer");
+  WorkerProcess b(kWorkerExe, domain, "keeper", 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 2));
+  bool sent = false;
+  const auto got = eval.evaluate(tasks, [&](const EvalOutcome&, std::size_t done, std::size_t) {
+    if (done == 2 && !sent) {
+      a.signal(SIGTERM);
+      sent = true;
+    }
+  });
+  expect_identical(got, want);
+  ASSERT_EQ(a.wait_exit(20s), 0) << "see " << a.log();
+  // The worker logs how many queued tasks it handed back.
+  std::ifstream log(a.log());
+  std::string line;
+  int queued_back = -1;
+  while (std::getline(log, line))
+    if (auto p = line.find("stopping: handing back "); p != std::string::npos)
+      queued_back = std::atoi(line.c_str() + p + std::strlen("stopping: handing back "));
+  ASSERT_GE(queued_back, 1) << "no queued task at SIGTERM; see " << a.log();
+  const auto c = eval.counters();
+  EXPECT_GE(c.handed_back, static_cast<std::uint64_t>(queued_back));
+  EXPECT_GE(c.redispatched, c.handed_back);
+  EXPECT_EQ(c.accepted, tasks.size());
+  EXPECT_EQ(c.timeouts, 0u) << "a handed-back task waited for its deadline";
+  int by_queuer = 0;
+  for (auto& o : got) by_queuer += o.worker == "queuer";
+  EXPECT_GE(by_queuer, 1);
+  EXPECT_TRUE(b.running());
+}
+
 // Pins: a worker sent more tasks than it has slots hands the surplus back, and
 // hand-backs during shutdown carry RESULT_HANDED_BACK (raw DDS, no evaluator).
 TEST(Cluster, SurplusTasksAreHandedBack) {

@@ -150,7 +150,7 @@ TEST(MonitorRender, SnapshotJson) {
   EXPECT_TRUE(r["discriminator_loss"].is_null() || r["discriminator_loss"].is_number());
   ASSERT_EQ(j["workers"].size(), 2u);
   auto& w = j["workers"][1];
-  for (const char* k : {"worker_id", "host", "pid", "version", "slots", "busy", "free_slots", "flights_done",
+  for (const char* k : {"worker_id", "host", "pid", "version", "slots", "busy", "free_slots", "prefetch", "accepting", "flights_done",
                         "flights_failed", "flights_per_s", "state", "sequence_number", "seconds_since_heard",
                         "lost", "presence"})
     EXPECT_TRUE(w.contains(k)) << k;
