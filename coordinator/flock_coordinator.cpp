@@ -164,6 +164,11 @@ int main(int argc, char** argv) {
                  "Start N local flock-worker processes (loopback-only transports unless --profile) and run on "
                  "them over DDS; they are stopped at the end. Implies --workers")
       ->check(CLI::Range(1, 1024));
+  int min_workers = 1;
+  app.add_option("--min-workers", min_workers,
+                 "With --workers: start only once this many workers are ready (default 1; workers may still "
+                 "join and leave afterwards)")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--worker-slots", worker_slots, "Slots (threads) of each spawned worker (default 1)")
       ->check(CLI::Range(1, 1024));
   app.add_option("--domain", domain,
@@ -266,7 +271,15 @@ int main(int argc, char** argv) {
         publisher->publish(to_progress(st, exp, host));
       });
     }
-    if (dds_evaluator && spawner) dds_evaluator->wait_for_workers(std::chrono::seconds(30), spawn_workers);
+    if (dds_evaluator) {
+      const int want = spawner ? std::max(spawn_workers, min_workers) : min_workers;
+      if (want > 1 || spawner) {
+        // Spawned workers are ours: give them 30 s. Otherwise wait as long as it takes (Ctrl-C stops).
+        const auto limit = spawner ? std::chrono::duration<double>(30) : std::chrono::duration<double>(1e9);
+        if (!dds_evaluator->wait_for_workers(limit, want))
+          spdlog::warn("only {} of {} workers ready after 30 s; starting anyway", dds_evaluator->ready_workers(), want);
+      }
+    }
     if (checkpoint) {
       loop.restore(*checkpoint);
       spdlog::info("resuming {} from its last checkpoint (stage {})", dir,

@@ -107,7 +107,7 @@ step "LAN discovery: launch, idempotent relaunch, monitor, domain and profile se
 
 rx0=$(rx_bytes coord)
 s=$(date +%s)
-ns_exec coord "$coord" "$exp" --out "$w/lan" --workers --domain "$domain" --profile "$lan" > "$w/lan.log" 2>&1 ||
+ns_exec coord timeout 120 "$coord" "$exp" --out "$w/lan" --workers --min-workers 2 --domain "$domain" --profile "$lan" > "$w/lan.log" 2>&1 ||
   fail "run over lan.xml"
 # The LAN run is identical to the in-process run.
 same "$w/lan"
@@ -132,7 +132,7 @@ JSON
 "$coord" "$w/n50.json" --out "$w/n50-local" --local-threads 2 > "$w/n50-local.log" 2>&1 || fail "in-process N = 50 run"
 rx0=$(rx_bytes coord)
 s=$(date +%s)
-ns_exec coord "$coord" "$w/n50.json" --out "$w/n50" --workers --domain "$domain" --profile "$lan" > "$w/n50.log" 2>&1 ||
+ns_exec coord timeout 150 "$coord" "$w/n50.json" --out "$w/n50" --workers --domain "$domain" --profile "$lan" > "$w/n50.log" 2>&1 ||
   fail "N = 50 run over lan.xml"
 rx=$(( $(rx_bytes coord) - rx0 )); n50=$(lines "$w/n50/flights.jsonl")
 # The N = 50 run over UDP is identical to its in-process run ...
@@ -144,7 +144,7 @@ done
 step "N = 50 over UDP identical in $(( $(date +%s) - s )) s ($n50 flights, $rx bytes received)"
 
 # --- 2. a worker host's link cut mid-run ------------------------------------
-ns_exec coord "$coord" "$exp" --out "$w/cut" --workers --domain "$domain" --profile "$lan" > "$w/cut.log" 2>&1 &
+ns_exec coord timeout 120 "$coord" "$exp" --out "$w/cut" --workers --min-workers 2 --domain "$domain" --profile "$lan" > "$w/cut.log" 2>&1 &
 cpid=$!
 for _ in $(seq 1 3000); do [ "$(lines "$w/cut/generations.jsonl")" -ge 2 ] && break; sleep 0.01; done
 ns_link w2 down
@@ -164,7 +164,7 @@ for _ in $(seq 1 20); do [ "$(seen_workers coord FLOCK_DOMAIN="$domain" FASTRTPS
 [ "$(seen_workers coord FLOCK_DOMAIN="$domain" FASTRTPS_DEFAULT_PROFILES_FILE="$lan")" = "w1 w2" ] ||
   fail "w2 not seen after its link came back"
 # A following run, configured only through FLOCK_DOMAIN + FASTRTPS_DEFAULT_PROFILES_FILE, is identical and gives work to w2 again.
-ns_exec coord env FLOCK_DOMAIN="$domain" FASTRTPS_DEFAULT_PROFILES_FILE="$lan" "$coord" "$exp" --out "$w/rejoin" --workers \
+ns_exec coord env FLOCK_DOMAIN="$domain" FASTRTPS_DEFAULT_PROFILES_FILE="$lan" timeout 120 "$coord" "$exp" --out "$w/rejoin" --workers --min-workers 2 \
   > "$w/rejoin.log" 2>&1 || fail "run after w2 came back"
 same "$w/rejoin"
 [ "$(workers_used "$w/rejoin/flights.jsonl")" = "w1 w2" ] || fail "w2 got no work after rejoining"
@@ -201,7 +201,7 @@ seen="$(seen_workers coord FLOCK_DOMAIN="$domain" FASTRTPS_DEFAULT_PROFILES_FILE
 seen="$(seen_workers coord FLOCK_DOMAIN="$domain" FASTRTPS_DEFAULT_PROFILES_FILE="$dsc")"
 [ -z "$seen" ] || fail "discovery-client.xml without a server saw '$seen'"
 s=$(date +%s)
-ns_exec coord env "$ds_env" "$coord" "$exp" --out "$w/ds" --workers --domain "$domain" --profile "$dsc" > "$w/ds-run.log" 2>&1 ||
+ns_exec coord env "$ds_env" timeout 120 "$coord" "$exp" --out "$w/ds" --workers --min-workers 2 --domain "$domain" --profile "$dsc" > "$w/ds-run.log" 2>&1 ||
   fail "run via the discovery server"
 # The Discovery Server run is identical to the in-process run, on both workers.
 same "$w/ds"
