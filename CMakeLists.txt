@@ -25,19 +25,45 @@ option(PRIVFLOCK_BUILD_BENCH "Build Google Benchmark programs" ON)
 # every machine: no -ffast-math, no FMA contraction chosen per machine.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
 
-# Instruction set. The default builds for any x86-64 (SSE2) and is bit-for-bit
-# reproducible. -DPRIVFLOCK_ARCH=x86-64-v3 (AVX2, FMA) trains the
-# discriminator about twice as fast, but Eigen's AVX kernels then round
-# differently depending on where buffers happen to be aligned, so the
-# discriminator (and a run's records) are no longer bit-reproducible from run
-# to run. Use it for throughput experiments only.
-set(PRIVFLOCK_ARCH "baseline" CACHE STRING "Instruction set: baseline or x86-64-v3 (not bit-reproducible)")
-set_property(CACHE PRIVFLOCK_ARCH PROPERTY STRINGS baseline x86-64-v3)
-if(PRIVFLOCK_ARCH STREQUAL "x86-64-v3")
+# Instruction set: baseline (any x86-64, SSE2), x86-64-v3 (AVX2, FMA, about
+# twice as fast for the discriminator), or auto (the default): x86-64-v3 when
+# the compiler accepts -march=x86-64-v3 and the build host's CPU has AVX2 and
+# FMA, else baseline. Pick baseline explicitly to build binaries for older
+# machines.
+#
+# Reproducibility: every build is bit-reproducible from run to run (a run is
+# a pure function of its experiment file, a resumed run continues
+# byte-identically). The flight simulator is scalar IEEE code compiled with
+# -ffp-contract=off, so flights are bit-identical between baseline and
+# x86-64-v3 builds too. The discriminator is not: its kernels use FMA and
+# wider vectors in x86-64-v3, so its weights, and hence a run's records, differ
+# between a baseline and an x86-64-v3 build (each reproducible on its own).
+# Keep every coordinator of one experiment on the same choice.
+set(PRIVFLOCK_ARCH "auto" CACHE STRING "Instruction set: auto, baseline or x86-64-v3")
+set_property(CACHE PRIVFLOCK_ARCH PROPERTY STRINGS auto baseline x86-64-v3)
+set(privflock_arch "${PRIVFLOCK_ARCH}")
+if(privflock_arch STREQUAL "auto")
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+  set(CMAKE_REQUIRED_QUIET ON)
+  check_cxx_source_runs([=[
+    int main() {
+      __builtin_cpu_init();
+      return (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) ? 0 : 1;
+    }]=] PRIVFLOCK_HOST_HAS_X86_64_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  unset(CMAKE_REQUIRED_QUIET)
+  if(PRIVFLOCK_HOST_HAS_X86_64_V3)
+    set(privflock_arch "x86-64-v3")
+  else()
+    set(privflock_arch "baseline")
+  endif()
+  message(STATUS "privflock: PRIVFLOCK_ARCH=auto: building for ${privflock_arch}")
+endif()
+if(privflock_arch STREQUAL "x86-64-v3")
   add_compile_options(-march=x86-64-v3)
-  message(WARNING "privflock: PRIVFLOCK_ARCH=x86-64-v3: the discriminator is not bit-reproducible in this build")
-elseif(NOT PRIVFLOCK_ARCH STREQUAL "baseline")
-  message(FATAL_ERROR "PRIVFLOCK_ARCH must be baseline or x86-64-v3, got ${PRIVFLOCK_ARCH}")
+elseif(NOT privflock_arch STREQUAL "baseline")
+  message(FATAL_ERROR "PRIVFLOCK_ARCH must be auto, baseline or x86-64-v3, got ${PRIVFLOCK_ARCH}")
 endif()
 
 find_package(fastcdr REQUIRED)

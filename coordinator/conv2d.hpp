@@ -2,6 +2,10 @@
 // Cout, 3, 1, 1)), by im2col + one GEMM.
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <vector>
+
 #include "coordinator/nn_types.hpp"
 
 namespace privflock::nn {
@@ -33,6 +37,11 @@ class Conv2d3x3 {
   Param<T> weight_, bias_;
   Buffer<T> cols_;   // (B·H·W × Cin·9), column k = c·9 + kh·3 + kw
   Buffer<T> dcols_;
+  // im2col: tap t = kh·3 + kw reads input offset o + offset_[t] for output
+  // pixel o where mask_[t·P + o] is −1 (inside the image), else writes 0.
+  std::array<std::int32_t, 9> offset_{};
+  std::vector<std::int32_t> mask_;
+  Buffer<T> padded_;  // the input with w + 1 values either side
 };
 
 }  // namespace privflock::nn

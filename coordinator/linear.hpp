@@ -16,7 +16,9 @@ class Linear {
   const Param<T>& bias() const { return bias_; }
 
   // x: (in × B), y: (out × B). Remembers x (not copied: it must stay valid
-  // and unchanged until backward()).
+  // and unchanged until backward()). In AVX2+FMA builds the float product is
+  // a kernel reading W in place (no per-call packing), with every output
+  // computed by the same operations wherever it lies in the batch.
   void forward(const T* x, int batch, T* y);
   // dy: (out × B). Sets weight/bias gradients; if dx is not null writes (in × B).
   void backward(const T* dy, T* dx);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -24,10 +25,15 @@ class MaxPool3x3 {
  private:
   int channels_, h_, w_;
   int batch_ = 0;
-  // For each output position, its window's input offsets in row-major scan
-  // order (up to 9; unused slots −1).
-  std::vector<std::array<std::int32_t, 9>> windows_;
+  // Window slot k = (dh + 1)·3 + (dw + 1), row-major scan order, reads the
+  // input at output offset + offset_[k]; mask_[k·P + o] is −1 where that
+  // input exists for output o (else 0), source_[k·P + o] = o + offset_[k].
+  std::array<std::int32_t, 9> offset_{};
+  std::vector<std::int32_t> mask_, source_;
+  std::vector<std::int32_t> first_;  // per output, its window's first input
+  Buffer<T> padded_;             // the input with pad() values either side
   Buffer<std::int32_t> argmax_;  // per output, the input's offset in its plane
+  std::size_t pad() const { return static_cast<std::size_t>(w_) + 1; }
 };
 
 }  // namespace privflock::nn

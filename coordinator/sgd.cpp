@@ -15,10 +15,11 @@ Sgd<T>::Sgd(std::vector<Param<T>*> params, const SgdOptions& options)
 
 template <class T>
 void Sgd<T>::step() {
-  // Per-parameter squared norms (vectorised, in T as torch.norm), summed in double.
+  // Per-parameter squared norms (vectorised, in T as torch.norm, in a fixed
+  // order: lane_sum), summed in double.
   double sq = 0;
   for (const auto* p : params_)
-    sq += static_cast<double>(ConstVectorMap<T>(p->grad.data(), static_cast<Eigen::Index>(p->size())).squaredNorm());
+    sq += static_cast<double>(lane_sum(p->grad.data(), p->size(), [](T g) { return g * g; }));
   last_grad_norm_ = std::sqrt(sq);
   const double coef = options_.grad_clip / (last_grad_norm_ + 1e-6);
   const bool clip = coef < 1.0;

@@ -25,3 +25,7 @@ privflock_add_gtest(test_discriminator
     test_discriminator_files.cpp
     test_discriminator_torch.cpp
   LIBS privflock_coordinator)
+
+# Discriminator results do not depend on buffer addresses (global operator new
+# shifted off 64-byte boundaries; its own binary because of the replacement).
+privflock_add_gtest(test_nn_alignment SOURCES test_nn_alignment.cpp LIBS privflock_coordinator)
