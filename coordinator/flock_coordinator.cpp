@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -51,6 +52,10 @@ class SignalStopper {
     sigemptyset(&set_);
     sigaddset(&set_, SIGINT);
     sigaddset(&set_, SIGTERM);
+    // A shell starts background jobs with SIGINT ignored, and an ignored signal
+    // is discarded before sigwait() can see it: restore the default first.
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
     pthread_sigmask(SIG_BLOCK, &set_, nullptr);
     thread_ = std::thread([this] {
       int sig = 0;
@@ -287,6 +292,9 @@ int main(int argc, char** argv) {
     }
     spdlog::info("run \"{}\" in {}, flights on {}", exp.name, dir, evaluator.describe());
     stopper.attach(&evaluator);
+    // Detach before the evaluator goes, whichever way this scope is left.
+    const std::unique_ptr<SignalStopper, void (*)(SignalStopper*)> detach(&stopper,
+                                                                         [](SignalStopper* s) { s->attach(nullptr); });
     nlohmann::json summary;
     try {
       summary = loop.run();
@@ -294,10 +302,8 @@ int main(int argc, char** argv) {
       display.finish();
       std::cerr << "flock-coordinator: stopped. The last checkpoint is in " << ckpt_path
                 << "; continue with:\n  flock-coordinator " << experiment_path << " --resume " << dir << "\n";
-      stopper.attach(nullptr);
       return 130;
     }
-    stopper.attach(nullptr);
     if (publisher) {
       RunStatus done;
       done.snapshot.phase = "done";

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# flock-coordinator as a process: SIGKILL mid-run then --resume gives outputs
+# flock-coordinator as a process: SIGKILL (or SIGINT) mid-run then --resume gives outputs
 # byte-identical to an uninterrupted run; a finished run refuses a fresh start
 # in its directory; --resume with another experiment file is refused.
 # Usage: coordinator_resume.sh FLOCK_COORDINATOR EXPERIMENT.json
@@ -15,7 +15,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 "$bin" "$exp" --out "$work/killed" --local-threads 2 > /dev/null 2>&1 &
 pid=$!
 for _ in $(seq 1 3000); do
-  [ "$(wc -l < "$work/killed/generations.jsonl" 2>/dev/null || echo 0)" -ge 3 ] && break
+  [ -f "$work/killed/generations.jsonl" ] && [ "$(wc -l < "$work/killed/generations.jsonl")" -ge 3 ] && break
   sleep 0.01
 done
 kill -9 "$pid" 2>/dev/null || fail "run finished before it could be killed"
@@ -37,6 +37,22 @@ for f in generations.jsonl discriminator.bin pretrain.json summary.json champion
   cmp -s "$work/whole/$f" "$work/killed/$f" || fail "$f differs after kill and resume"
 done
 [ "$(wc -l < "$work/whole/flights.jsonl")" = "$(wc -l < "$work/killed/flights.jsonl")" ] || fail "flights.jsonl line counts differ"
+
+# SIGINT (Ctrl-C) stops with exit 130 after the last checkpoint; --resume then finishes identically.
+"$bin" "$exp" --out "$work/interrupted" --local-threads 1 > "$work/int.out" 2>&1 &
+pid=$!
+for _ in $(seq 1 3000); do
+  [ -f "$work/interrupted/generations.jsonl" ] && [ "$(wc -l < "$work/interrupted/generations.jsonl")" -ge 2 ] && break
+  sleep 0.01
+done
+kill -INT "$pid" 2>/dev/null || fail "run finished before SIGINT"
+set +e; wait "$pid"; rc=$?; set -e
+[ "$rc" = 130 ] || fail "SIGINT: exit $rc, expected 130: $(tail -3 "$work/int.out")"
+grep -q -- "--resume" "$work/int.out" || fail "SIGINT: no resume hint"
+"$bin" "$exp" --resume "$work/interrupted" --local-threads 2 > /dev/null 2>&1 || fail "resume after SIGINT"
+for f in generations.jsonl discriminator.bin summary.json; do
+  cmp -s "$work/whole/$f" "$work/interrupted/$f" || fail "$f differs after SIGINT and resume"
+done
 
 # A fresh start in a directory that holds a run is refused (exit 2), nothing touched.
 before="$(md5sum "$work/whole/generations.jsonl")"
