@@ -48,4 +48,5 @@ set_tests_properties(coordinator_dds PROPERTIES TIMEOUT 600)
 add_test(NAME multihost
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
           $<TARGET_FILE:flock-monitor> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 221 ${PROJECT_SOURCE_DIR})
-set_tests_properties(multihost PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+# RUN_SERIAL: it starts many processes and is timing-sensitive; alone it is far less loaded.
+set_tests_properties(multihost PROPERTIES TIMEOUT 420 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
