@@ -2,11 +2,12 @@
 #   make demo    install dependencies, build, run a small example
 #   make test    install dependencies, build, run every test (private network namespace)
 #   make bench   build and run the benchmarks
+#   make test-multihost   the multi-host test (namespace hosts on a private bridge)
 BUILD ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test test-multihost demo bench clean
 
 all: build
 
@@ -20,7 +21,12 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 test: build
-	tests/netns-run.sh ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600
+	tests/netns-run.sh ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600 -LE multihost
+
+# The multi-host test (namespace hosts on a private bridge); not yet reliable
+# enough under load to gate `make test`.
+test-multihost: build
+	tests/netns-run.sh ctest --test-dir $(BUILD) --output-on-failure -L multihost
 
 demo: build
 	tests/netns-run.sh tools/demo.sh $(BUILD)
