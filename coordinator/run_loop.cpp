@@ -319,6 +319,8 @@ struct RunLoop::State {
     Rng split(derive_seed(exp.seed, {kTagPretrainSplit}));
     for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[split.below(i)]);
     const std::size_t n_test = static_cast<std::size_t>(std::lround(pc.test_fraction * static_cast<double>(order.size())));
+    std::vector<bool> held_out_flight(order.size(), false);
+    for (std::size_t k = 0; k < n_test; ++k) held_out_flight[order[k]] = true;
     std::vector<const FlightResult*> train, test;
     int failed = 0;
     for (std::size_t k = 0; k < order.size(); ++k) {
@@ -338,8 +340,7 @@ struct RunLoop::State {
         s.privacy = std::nan("");
       }
       json line = flight_line(tasks[i], outcomes[i], "pretrain", s);
-      line["held_out"] = std::find(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n_test), i) !=
-                         order.begin() + static_cast<std::ptrdiff_t>(n_test);
+      line["held_out"] = held_out_flight[i];
       line.erase("P");
       line.erase("Y");
       line.erase("adversary");
