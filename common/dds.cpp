@@ -210,8 +210,21 @@ Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantLi
   discovery.leaseDuration = eprosima::fastrtps::Duration_t(lease);
   discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(lease / 3.0);
   register_type_objects();
-  participant_ = factory->create_participant(s.domain, qos, listener,
-                                             listener ? fdds::StatusMask::all() : fdds::StatusMask::none());
+  {
+    // Created disabled (see the class comment): the factory's entity-factory
+    // QoS decides, so switch autoenable off for this one creation.
+    static std::mutex factory_mutex;
+    std::lock_guard lock(factory_mutex);
+    fdds::DomainParticipantFactoryQos fq;
+    factory->get_qos(fq);
+    const bool was = fq.entity_factory().autoenable_created_entities;
+    fq.entity_factory().autoenable_created_entities = false;
+    factory->set_qos(fq);
+    participant_ = factory->create_participant(s.domain, qos, listener,
+                                               listener ? fdds::StatusMask::all() : fdds::StatusMask::none());
+    fq.entity_factory().autoenable_created_entities = was;
+    factory->set_qos(fq);
+  }
   if (!participant_)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(s.domain) +
                              (s.profile.empty() ? std::string() : " with profile " + s.profile));
@@ -222,6 +235,15 @@ Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantLi
     factory->delete_participant(participant_);
     throw std::runtime_error("cannot create a DDS publisher/subscriber on domain " + std::to_string(s.domain));
   }
+}
+
+void Participant::enable() {
+  if (enabled_.load()) return;
+  std::lock_guard lock(enable_mutex_);
+  if (enabled_.load()) return;
+  if (!ok(participant_->enable()))
+    throw std::runtime_error("cannot enable the DDS participant on domain " + std::to_string(domain_));
+  enabled_.store(true);
 }
 
 Participant::~Participant() {

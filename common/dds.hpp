@@ -23,7 +23,9 @@
 //   only ~19 results and bursts stalled delivery); deploy/fastdds/loopback.xml too.
 #pragma once
 
+#include <atomic>
 #include <map>
+#include <mutex>
 #include <memory>
 #include <optional>
 #include <string>
@@ -80,6 +82,14 @@ void load_profiles_file(const std::string& path);
 // A domain participant with one publisher and one subscriber; owns every
 // entity created through it and deletes them all on destruction.
 // Not thread-safe for creation calls; the entities themselves are.
+//
+// It starts disabled: nothing is announced and nothing is discovered until
+// enable(). Create the readers and writers first, then enable(). (In 2.9.1 a
+// remote endpoint announced while local endpoints were still being created
+// sometimes never matched one of them — seen: a coordinator that never saw a
+// worker's result writer, with every SEDP message on the wire acknowledged.
+// Endpoints that exist before the participant announces itself avoid that
+// window.) Writes on a disabled participant's writers fail.
 class Participant {
  public:
   // Throws std::runtime_error when the profile or the participant fails.
@@ -88,6 +98,11 @@ class Participant {
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
+
+  // Starts discovery (idempotent, thread-safe). Throws std::runtime_error when
+  // Fast DDS refuses.
+  void enable();
+  bool enabled() const { return enabled_.load(); }
 
   fdds::DomainParticipant& participant() { return *participant_; }
   fdds::Publisher& publisher() { return *publisher_; }
@@ -111,6 +126,8 @@ class Participant {
 
  private:
   int domain_ = 0;
+  std::atomic<bool> enabled_{false};
+  std::mutex enable_mutex_;
   fdds::DomainParticipant* participant_ = nullptr;  // owned (factory-allocated)
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

@@ -569,6 +569,7 @@ std::string DdsEvaluator::describe() const {
 }
 
 int DdsEvaluator::ready_workers() const {
+  impl_->participant.enable();
   std::lock_guard lock(impl_->mutex);
   impl_->check_time(Clock::now());
   return impl_->ready_count();
@@ -582,6 +583,7 @@ DdsEvaluatorCounters DdsEvaluator::counters() const {
 dds::Participant& DdsEvaluator::participant() { return impl_->participant; }
 
 bool DdsEvaluator::wait_for_workers(std::chrono::duration<double> timeout, int min_workers) {
+  impl_->participant.enable();
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(timeout);
   auto next_log = Clock::now() + std::chrono::seconds(2);
   std::unique_lock lock(impl_->mutex);
@@ -602,6 +604,7 @@ bool DdsEvaluator::wait_for_workers(std::chrono::duration<double> timeout, int m
 
 std::vector<EvalOutcome> DdsEvaluator::evaluate(std::span<const EvalTask> tasks, const Progress& progress) {
   Impl& m = *impl_;
+  m.participant.enable();
   std::lock_guard one_at_a_time(m.evaluate_mutex);
   std::unique_lock lock(m.mutex);
   m.batch.assign(tasks.size(), {});

@@ -64,7 +64,10 @@ class DdsEvaluator final : public Evaluator {
 
   // Joins the domain `participant` names as the coordinator of run `run_id`
   // (must not contain a quote). `cluster` gives the lease, deadlines and
-  // attempts. Throws std::runtime_error when DDS cannot be set up.
+  // attempts. Throws std::runtime_error when DDS cannot be set up. Its
+  // participant starts announcing itself at the first evaluate(),
+  // wait_for_workers() or ready_workers() (or participant().enable()), so
+  // endpoints added on participant() before then exist before discovery starts.
   DdsEvaluator(const dds::ParticipantSettings& participant, std::string run_id, const ClusterConfig& cluster,
                ExpectedSamples expected_samples);
   // Same, with a fixed expected sample count (< 0: no check).
@@ -87,7 +90,8 @@ class DdsEvaluator final : public Evaluator {
   int ready_workers() const;
   DdsEvaluatorCounters counters() const;
 
-  // The participant, e.g. for a ProgressPublisher on the same domain.
+  // The participant, e.g. for a ProgressPublisher on the same domain (create
+  // it before the participant is enabled, see the constructor).
   dds::Participant& participant();
 
   struct Impl;

@@ -75,6 +75,7 @@ class SignalStopper {
     pthread_kill(thread_.native_handle(), SIGTERM);
     thread_.join();
   }
+  bool stopping() const { return stopping_.load(); }
   // The evaluator to stop; a signal that came earlier stops it at once.
   void attach(Evaluator* ev) {
     evaluator_.store(ev);
@@ -267,6 +268,11 @@ int main(int argc, char** argv) {
       evaluator_owner = std::make_unique<LocalEvaluator>(local_threads);
     }
     Evaluator& evaluator = *evaluator_owner;
+    // From here a signal stops the evaluator (also while waiting for workers).
+    stopper.attach(&evaluator);
+    // Detach before the evaluator goes, whichever way this scope is left.
+    const std::unique_ptr<SignalStopper, void (*)(SignalStopper*)> detach(&stopper,
+                                                                         [](SignalStopper* s) { s->attach(nullptr); });
     ProgressDisplay display(ProgressDisplay::stderr_is_tty());
     RunLoop loop(exp, run_dir, evaluator, display);
     char hostname[256] = {};
@@ -281,8 +287,13 @@ int main(int argc, char** argv) {
       if (want > 1 || spawner) {
         // Spawned workers are ours: give them 30 s. Otherwise wait as long as it takes (Ctrl-C stops).
         const auto limit = spawner ? std::chrono::duration<double>(30) : std::chrono::duration<double>(1e9);
-        if (!dds_evaluator->wait_for_workers(limit, want))
+        if (!dds_evaluator->wait_for_workers(limit, want)) {
+          if (stopper.stopping()) {
+            std::cerr << "flock-coordinator: stopped while waiting for workers; nothing was run\n";
+            return 130;
+          }
           spdlog::warn("only {} of {} workers ready after 30 s; starting anyway", dds_evaluator->ready_workers(), want);
+        }
       }
     }
     if (checkpoint) {
@@ -291,10 +302,6 @@ int main(int argc, char** argv) {
                    checkpoint->state.at("stage").get<std::string>());
     }
     spdlog::info("run \"{}\" in {}, flights on {}", exp.name, dir, evaluator.describe());
-    stopper.attach(&evaluator);
-    // Detach before the evaluator goes, whichever way this scope is left.
-    const std::unique_ptr<SignalStopper, void (*)(SignalStopper*)> detach(&stopper,
-                                                                         [](SignalStopper* s) { s->attach(nullptr); });
     nlohmann::json summary;
     try {
       summary = loop.run();

@@ -22,6 +22,7 @@ ProgressPublisher::ProgressPublisher(const dds::ParticipantSettings& settings, s
   auto& pub = participant_->publisher();
   writer_ = pub.create_datawriter(&participant_->progress_topic(), dds::writer_qos(dds::TopicKind::progress, pub));
   if (!writer_) throw std::runtime_error("cannot create the run progress writer");
+  participant_->enable();
 }
 
 ProgressPublisher::~ProgressPublisher() {
@@ -32,6 +33,7 @@ ProgressPublisher::~ProgressPublisher() {
 
 bool ProgressPublisher::publish(idl::RunProgress progress) {
   progress.run_id(run_id_);
+  participant_->enable();  // a shared participant may not have started yet
   if (writer_->write(&progress)) return true;
   spdlog::warn("cannot publish the progress of run {}", run_id_);
   return false;

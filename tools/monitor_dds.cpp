@@ -36,6 +36,7 @@ DdsFeed::DdsFeed(const dds::ParticipantSettings& settings, double worker_lease_s
   workers_reader_ = sub.create_datareader(&workers, dds::reader_qos(dds::TopicKind::workers, sub), this, mask);
   progress_reader_ = sub.create_datareader(&progress, dds::reader_qos(dds::TopicKind::progress, sub), this, mask);
   if (!workers_reader_ || !progress_reader_) throw std::runtime_error("cannot create the monitor's DDS readers");
+  participant_.enable();
 }
 
 DdsFeed::~DdsFeed() {

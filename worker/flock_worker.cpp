@@ -91,6 +91,7 @@ class Worker : public fdds::DataReaderListener {
                                           fdds::StatusMask::data_available());
     if (!status_writer_ || !results_writer_ || !tasks_reader_)
       throw std::runtime_error("cannot create the worker's DDS readers/writers");
+    participant_.enable();
     started_ = Clock::now();
     spdlog::info("flock-worker '{}' joined DDS domain {} with {} slot{}, prefetch {}{}", id_, domain_, slots_,
                  slots_ == 1 ? "" : "s", prefetch_, o.profile.empty() ? "" : " (profile " + o.profile + ")");

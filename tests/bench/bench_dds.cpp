@@ -203,6 +203,7 @@ class FakeWorker : public fdds::DataReaderListener {
     r.observations.assign(static_cast<std::size_t>(kIngestSamples) * 9 * 3, 1.5f);
     result_ = to_idl(r);
     result_.worker_id("fake");
+    p_.enable();
   }
   void heartbeat() {
     idl::WorkerStatus s;

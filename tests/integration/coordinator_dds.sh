@@ -74,4 +74,15 @@ kill -9 "$cpid"; wait "$cpid" 2>/dev/null || true
 same "$w/resumed"
 echo "ok: coordinator killed and resumed"
 stop_workers
+
+# SIGTERM while waiting for workers that never come: exits 130 at once, naming why.
+"$coord" "$exp" --out "$w/nobody" --workers --min-workers 2 --domain "$domain" > "$w/nobody.log" 2>&1 &
+cpid=$!
+for _ in $(seq 1 500); do grep -q "waiting for workers" "$w/nobody.log" && break; sleep 0.01; done
+kill -TERM "$cpid"
+rc=0; timeout 10 tail --pid="$cpid" -f /dev/null || fail "SIGTERM did not stop a coordinator waiting for workers"
+wait "$cpid" || rc=$?
+[ "$rc" = 130 ] || fail "a coordinator stopped while waiting for workers exited $rc, not 130"
+grep -q "stopped while waiting for workers" "$w/nobody.log" || fail "no message on a stop while waiting for workers"
+echo "ok: SIGTERM while waiting for workers"
 echo "1 passed, 0 failed"

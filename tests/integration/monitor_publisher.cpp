@@ -106,6 +106,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot create writers\n");
     return 1;
   }
+  part.enable();
   // Tests that must see the very first sample wait for their monitors here,
   // however long discovery takes on a loaded machine.
   for (int i = 0; i < 3000 && !g_stop.load(); ++i) {

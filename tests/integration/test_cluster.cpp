@@ -235,6 +235,7 @@ TEST(Cluster, SurplusTasksAreHandedBack) {
   } counter;
   auto* reader = p.subscriber().create_datareader(&p.results_topic(), pdds::reader_qos(pdds::TopicKind::results, p.subscriber()), &counter);
   ASSERT_TRUE(writer && reader);
+  p.enable();
   // Wait until the worker's task reader and result writer matched ours.
   eprosima::fastdds::dds::PublicationMatchedStatus pm;
   eprosima::fastdds::dds::SubscriptionMatchedStatus sm;
@@ -284,6 +285,7 @@ TEST(Cluster, RogueResultsAreDroppedAndCounted) {
   auto* writer = rogue.publisher().create_datawriter(&rogue.results_topic(),
                                                      pdds::writer_qos(pdds::TopicKind::results, rogue.publisher()));
   ASSERT_NE(writer, nullptr);
+  rogue.enable();
   eprosima::fastdds::dds::PublicationMatchedStatus matched;
   for (int i = 0; i < 400 && matched.current_count < 1; ++i) {  // until it matched the evaluator's reader
     std::this_thread::sleep_for(50ms);
@@ -419,6 +421,7 @@ TEST(Cluster, ProgressReachesALateMonitor) {
   auto* reader = monitor.subscriber().create_datareader(
       &monitor.progress_topic(), pdds::reader_qos(pdds::TopicKind::progress, monitor.subscriber()));
   ASSERT_NE(reader, nullptr);
+  monitor.enable();
   idl::RunProgress got;
   eprosima::fastdds::dds::SampleInfo info;
   bool received = false;
