@@ -21,10 +21,9 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 test: build
-	tests/netns-run.sh ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600 -LE multihost
+	tests/netns-run.sh ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) --timeout 600
 
-# The multi-host test (namespace hosts on a private bridge); not yet reliable
-# enough under load to gate `make test`.
+# Only the multi-host test (namespace hosts on a private bridge; also part of `make test`).
 test-multihost: build
 	tests/netns-run.sh ctest --test-dir $(BUILD) --output-on-failure -L multihost
 

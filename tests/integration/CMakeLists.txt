@@ -49,6 +49,5 @@ add_test(NAME multihost
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
           $<TARGET_FILE:flock-monitor> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 221 ${PROJECT_SOURCE_DIR})
 # RUN_SERIAL: it starts many processes and is timing-sensitive; alone it is far less loaded.
-# Labelled "multihost": `make test` leaves it out for now (its link-cut phase
-# stalls intermittently under load; see the issue note); `make test-multihost` runs it.
+# Labelled "multihost": `make test-multihost` runs only this test.
 set_tests_properties(multihost PROPERTIES TIMEOUT 420 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS multihost)

@@ -57,17 +57,14 @@ seen_workers() {  # seen_workers HOST [ENV...]: worker ids flock-monitor on HOST
 workers_used() { python3 -c 'import json,sys; print(" ".join(sorted({json.loads(l).get("worker","") for l in open(sys.argv[1])})))' "$1"; }
 ssh_shim="$here/nshost-ssh $w"
 launch() { "$launch" "$w/hosts.txt" --ssh "$ssh_shim" --domain "$domain" --worker "$worker" --state-dir "$w/state" --lease 2 "$@"; }
-# coord_run OUTDIR LOG CMD...: runs a coordinator; if it times out with endpoints
-# still unmatched (a discovery stall seen under heavy load, not yet understood),
-# says so loudly and retries once from scratch.
+# coord_run OUTDIR LOG CMD...: runs a coordinator; a timeout with endpoints
+# still unmatched (the discovery race common/dds.hpp describes) says so.
 coord_run() {
   local out="$1" log="$2"; shift 2
   local rc=0
   "$@" > "$log" 2>&1 || rc=$?
   if [ "$rc" = 124 ] && grep -q "unmatched" "$log"; then
-    echo "WARNING: coordinator stalled with unmatched endpoints; retrying once ($(grep -m1 unmatched "$log"))" >&2
-    mv "$log" "$log.stalled"; rm -rf "$out"
-    rc=0; "$@" > "$log" 2>&1 || rc=$?
+    echo "discovery stall in $out: $(grep -m1 unmatched "$log")" >&2
   fi
   return "$rc"
 }
@@ -111,9 +108,9 @@ seen="$(seen_workers coord FLOCK_DOMAIN=$((domain + 1)) FASTRTPS_DEFAULT_PROFILE
 seen="$(seen_workers coord FLOCK_DOMAIN="$domain")"
 [ -z "$seen" ] || fail "loopback-only monitor saw remote workers '$seen'"
 # flock-worker too takes its domain and profile from FLOCK_DOMAIN and FASTRTPS_DEFAULT_PROFILES_FILE.
-ns_exec w1 env FLOCK_DOMAIN=$((domain + 2)) FASTRTPS_DEFAULT_PROFILES_FILE="$lan" "$worker" --slots 1 --name envprobe \
-  > "$w/envprobe.log" 2>&1 &
-probe=$!
+ns_start w1 env FLOCK_DOMAIN=$((domain + 2)) FASTRTPS_DEFAULT_PROFILES_FILE="$lan" "$worker" --slots 1 --name envprobe \
+  > "$w/envprobe.log" 2>&1
+probe=$ns_started
 seen="$(seen_workers coord FLOCK_DOMAIN=$((domain + 2)) FASTRTPS_DEFAULT_PROFILES_FILE="$lan")"
 kill -TERM "$probe"; wait "$probe" 2>/dev/null || true
 [ "$seen" = envprobe ] || fail "a worker configured by environment only was not seen on domain $((domain + 2)) ('$seen')"
@@ -158,8 +155,8 @@ done
 step "N = 50 over UDP identical in $(( $(date +%s) - s )) s ($n50 flights, $rx bytes received)"
 
 # --- 2. a worker host's link cut mid-run ------------------------------------
-ns_exec coord timeout 120 "$coord" "$exp" --out "$w/cut" --workers --min-workers 2 --domain "$domain" --profile "$lan" > "$w/cut.log" 2>&1 &
-cpid=$!
+ns_start coord timeout 120 "$coord" "$exp" --out "$w/cut" --workers --min-workers 2 --domain "$domain" --profile "$lan" > "$w/cut.log" 2>&1
+cpid=$ns_started
 for _ in $(seq 1 3000); do [ "$(lines "$w/cut/generations.jsonl")" -ge 2 ] && break; sleep 0.01; done
 ns_link w2 down
 s=$(date +%s)
@@ -196,14 +193,14 @@ step "launch-workers --stop"
 # --- 3. Discovery Server, multicast off --------------------------------------
 for h in coord w1 w2 ds; do ns_multicast "$h" off; done
 # With multicast off, multicast discovery (lan.xml) finds nobody.
-ns_exec w1 "$worker" --slots 1 --domain "$domain" --profile "$lan" --name probe > "$w/probe.log" 2>&1 &
-probe=$!
+ns_start w1 "$worker" --slots 1 --domain "$domain" --profile "$lan" --name probe > "$w/probe.log" 2>&1
+probe=$ns_started
 seen="$(seen_workers coord FLOCK_DOMAIN="$domain" FASTRTPS_DEFAULT_PROFILES_FILE="$lan")"
 kill -TERM "$probe"; wait "$probe" 2>/dev/null || true
 [ -z "$seen" ] || fail "multicast still works after turning it off (saw '$seen')"
 
-ns_exec ds fast-discovery-server -i 0 -l 10.77.0.4 -p 11811 -x "$dss" > "$w/ds.log" 2>&1 &
-ds_pid=$!
+ns_start ds fast-discovery-server -i 0 -l 10.77.0.4 -p 11811 -x "$dss" > "$w/ds.log" 2>&1
+ds_pid=$ns_started
 ds_env="ROS_DISCOVERY_SERVER=10.77.0.4:11811"
 out="$(launch --slots 1 --profile "$dsc" --discovery-server 10.77.0.4:11811)" || fail "launch-workers (discovery server): $out"
 # Started as clients of the server.

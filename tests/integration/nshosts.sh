@@ -12,9 +12,15 @@
 #   ns_init WORKDIR            the switch (bridge br0) and WORKDIR/hosts/
 #   ns_host NAME ADDR/PREFIX   a host on the bridge (eth0 = ADDR)
 #   ns_exec NAME CMD...        run CMD on host NAME (like ssh NAME CMD)
+#   ns_start NAME CMD...       start CMD on host NAME in the background; $ns_started is
+#                              CMD's own pid (signals reach it, not a wrapper shell)
 #   ns_link NAME up|down       plug / unplug NAME's cable (the switch side)
 #   ns_multicast NAME on|off   allow / forbid multicast to and from NAME (eth0 and switch port)
 #   ns_cleanup                 kill everything started on the hosts, and the hosts
+#
+# ns_init also starts a reaper outside the caller's process tree: if the
+# caller dies without cleaning up (SIGKILL, a test timeout), the reaper kills
+# what runs on the hosts and the hosts themselves within a second or two.
 #
 # WORKDIR/hosts/NAME.pid holds the holder's pid; tests/integration/nshost-ssh
 # turns that into an ssh-like command for deploy/launch-workers.sh --ssh.
@@ -44,6 +50,7 @@ ns_init() {
   local sw; ns_holder -n; sw=$ns_last
   ns_wait_holder "$sw" || return 1
   echo "$sw" > "$ns_dir/hosts/switch.pid"
+  ns_start_reaper $$
   nsenter -t "$sw" -n sh -ec '
     ip link set lo up
     ip link add br0 type bridge mcast_snooping 0
@@ -73,6 +80,12 @@ ns_exec() {  # ns_exec NAME CMD...
   nsenter -t "$pid" -n -m -u -- "$@"
 }
 
+ns_start() {  # ns_start NAME CMD... (nsenter without a PID namespace execs CMD in place: $! is CMD)
+  local pid; pid="$(ns_pid "$1")"; shift
+  nsenter -t "$pid" -n -m -u -- "$@" &
+  ns_started=$!
+}
+
 ns_link() { nsenter -t "$(ns_pid switch)" -n ip link set "p-$1" "$2"; }
 
 ns_multicast() {  # ns_multicast NAME on|off: the host's eth0 and its switch port (mcast_flood)
@@ -97,17 +110,34 @@ ns_procs() {  # pids of every process running in a host's network namespace (not
   done
 }
 
+ns_kill_hosts() {  # every process on the hosts, then the holders (only pids still running sleep)
+  local p f
+  for p in $(ns_procs); do kill -TERM "$p" 2>/dev/null || true; done
+  sleep 0.3
+  for p in $(ns_procs); do kill -KILL "$p" 2>/dev/null || true; done
+  for f in "$ns_dir"/hosts/*.pid; do
+    [ -f "$f" ] || continue
+    p="$(cat "$f")"
+    [ "$(cat "/proc/$p/comm" 2>/dev/null)" = sleep ] && kill -KILL "$p" 2>/dev/null
+  done
+  return 0
+}
+
+ns_start_reaper() {  # ns_start_reaper OWNER_PID: a detached watcher that cleans up once OWNER_PID is gone
+  local owner="$1" dir="$ns_dir" self="${BASH_SOURCE[0]}"
+  setsid -f bash -c '
+    source "$1"; ns_dir="$2"
+    while kill -0 "$3" 2>/dev/null && [ -d "$ns_dir/hosts" ]; do sleep 1; done
+    [ -d "$ns_dir/hosts" ] && ns_kill_hosts
+    exit 0' ns-reaper "$self" "$dir" "$owner" < /dev/null > /dev/null 2>&1
+}
+
 ns_cleanup() {
   local p
-  if [ -n "$ns_dir" ]; then
-    for p in $(ns_procs); do kill -TERM "$p" 2>/dev/null || true; done
-    sleep 0.3
-    for p in $(ns_procs); do kill -KILL "$p" 2>/dev/null || true; done
-  fi
-  if [ -n "$ns_dir" ]; then
-    for f in "$ns_dir"/hosts/*.pid; do [ -f "$f" ] && ns_pids+=("$(cat "$f")"); done
-  fi
+  [ -n "$ns_dir" ] && ns_kill_hosts
   for p in "${ns_pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   for p in "${ns_pids[@]}"; do wait "$p" 2>/dev/null || true; done
   ns_pids=()
+  [ -n "$ns_dir" ] && rm -rf "$ns_dir/hosts"  # also tells the reaper its work is done
+  return 0
 }
