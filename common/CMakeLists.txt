@@ -7,6 +7,7 @@ add_library(privflock_common STATIC
   wire.cpp
   atomic_file.cpp
   dds.cpp
+  task_filter.cpp
 )
 target_include_directories(privflock_common PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(privflock_common PUBLIC privflock_idl fastrtps nlohmann_json::nlohmann_json spdlog::spdlog)

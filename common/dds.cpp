@@ -1,5 +1,7 @@
 #include "common/dds.hpp"
 
+#include "common/task_filter.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -228,6 +230,11 @@ Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantLi
   if (!participant_)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(s.domain) +
                              (s.profile.empty() ? std::string() : " with profile " + s.profile));
+  // Both ends of the tasks topic know the worker-id filter, so the coordinator filters writer-side.
+  if (!ok(participant_->register_content_filter_factory(kWorkerIdFilterClass, &WorkerIdFilterFactory::instance()))) {
+    factory->delete_participant(participant_);
+    throw std::runtime_error("cannot register the worker-id content filter");
+  }
   publisher_ = participant_->create_publisher(participant_->get_default_publisher_qos());
   subscriber_ = participant_->create_subscriber(participant_->get_default_subscriber_qos());
   if (!publisher_ || !subscriber_) {
@@ -267,12 +274,19 @@ fdds::Topic& Participant::topic(const std::string& name, fdds::TypeSupport type)
 
 fdds::ContentFilteredTopic& Participant::filtered_topic(const std::string& name, fdds::Topic& base,
                                                         const std::string& expression,
-                                                        const std::vector<std::string>& parameters) {
+                                                        const std::vector<std::string>& parameters,
+                                                        const char* filter_class) {
   if (auto it = filtered_.find(name); it != filtered_.end()) return *it->second;
-  auto* t = participant_->create_contentfilteredtopic(name, &base, expression, parameters);
+  auto* t = filter_class ? participant_->create_contentfilteredtopic(name, &base, expression, parameters, filter_class)
+                         : participant_->create_contentfilteredtopic(name, &base, expression, parameters);
   if (!t) throw std::runtime_error("cannot create content filter '" + expression + "' on " + base.get_name());
   filtered_[name] = t;
   return *t;
+}
+
+fdds::ContentFilteredTopic& Participant::worker_tasks_topic(const std::string& worker_id) {
+  return filtered_topic(std::string(kTasksTopic) + "/" + worker_id, tasks_topic(), kWorkerIdFilterExpression,
+                        {sql_quote(worker_id)}, kWorkerIdFilterClass);
 }
 
 fdds::Topic& Participant::tasks_topic() {

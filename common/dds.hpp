@@ -112,11 +112,16 @@ class Participant {
   // The topic `name` of `type` (registered on first use), created once.
   // Registers the IDL TypeObjects first, so content filters work.
   fdds::Topic& topic(const std::string& name, fdds::TypeSupport type);
-  // A content-filtered view of `base` (created once per `name`). Throws
+  // A content-filtered view of `base` (created once per `name`), with the
+  // built-in SQL filter or the filter class `filter_class`. Throws
   // std::runtime_error when the filter is rejected.
   fdds::ContentFilteredTopic& filtered_topic(const std::string& name, fdds::Topic& base,
                                              const std::string& expression,
-                                             const std::vector<std::string>& parameters);
+                                             const std::vector<std::string>& parameters,
+                                             const char* filter_class = nullptr);
+  // The tasks topic as worker `worker_id` reads it: only tasks assigned to it
+  // (common/task_filter.hpp). Throws std::invalid_argument for an id with a quote.
+  fdds::ContentFilteredTopic& worker_tasks_topic(const std::string& worker_id);
 
   // Typed shorthands for the four privflock topics.
   fdds::Topic& tasks_topic();

@@ -85,8 +85,7 @@ class Worker : public fdds::DataReaderListener {
     status_writer_ = pub.create_datawriter(&participant_.workers_topic(), dds::writer_qos(dds::TopicKind::workers, pub));
     results_writer_ =
         pub.create_datawriter(&participant_.results_topic(), dds::writer_qos(dds::TopicKind::results, pub));
-    auto& filtered = participant_.filtered_topic("privflock/tasks/" + id_, participant_.tasks_topic(),
-                                                 "worker_id = %0", {dds::sql_quote(id_)});
+    auto& filtered = participant_.worker_tasks_topic(id_);
     tasks_reader_ = sub.create_datareader(&filtered, dds::reader_qos(dds::TopicKind::tasks, sub), this,
                                           fdds::StatusMask::data_available());
     if (!status_writer_ || !results_writer_ || !tasks_reader_)

@@ -12,9 +12,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
+
+#include <unistd.h>
 
 #include <benchmark/benchmark.h>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -84,12 +88,30 @@ std::vector<EvalTask> throughput_flights(const benchmark::State& state) {
   return tasks;
 }
 
+// CPU seconds (user + system) process `pid` (0: this one) has used so far.
+double cpu_s(pid_t pid = 0) {
+  std::ifstream in(pid == 0 ? std::string("/proc/self/stat") : "/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close = text.rfind(')');  // the command name may hold spaces
+  if (close == std::string::npos) return 0;
+  std::istringstream rest(text.substr(close + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int i = 3; i <= 15 && rest >> field; ++i) {
+    if (i == 14) utime = std::stod(field);
+    if (i == 15) stime = std::stod(field);
+  }
+  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
 void BM_Flights_Local2Threads(benchmark::State& state) {
   const auto tasks = throughput_flights(state);
   LocalEvaluator local(2);
+  const double c0 = cpu_s();
   for (auto _ : state) benchmark::DoNotOptimize(local.evaluate(tasks, nullptr));
-  state.counters["flights_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * tasks.size()), benchmark::Counter::kIsRate);
+  const double flights = static_cast<double>(state.iterations() * tasks.size());
+  state.counters["flights_per_s"] = benchmark::Counter(flights, benchmark::Counter::kIsRate);
+  state.counters["cpu_ms_per_flight"] = (cpu_s() - c0) * 1e3 / flights;  // the whole process
 }
 
 void BM_Flights_Dds2Workers(benchmark::State& state) {
@@ -98,9 +120,43 @@ void BM_Flights_Dds2Workers(benchmark::State& state) {
   DdsEvaluator eval(settings(domain), "bench-flights", bench_cluster(), expected_samples);
   auto a = bench_worker(domain, "bench-a"), b = bench_worker(domain, "bench-b");
   if (!eval.wait_for_workers(30s, 2)) state.SkipWithError("workers did not join");
+  const double c0 = cpu_s(), a0 = cpu_s(a->pid()), b0 = cpu_s(b->pid());
   for (auto _ : state) benchmark::DoNotOptimize(eval.evaluate(renumbered(tasks), nullptr));
-  state.counters["flights_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * tasks.size()), benchmark::Counter::kIsRate);
+  const double flights = static_cast<double>(state.iterations() * tasks.size());
+  state.counters["flights_per_s"] = benchmark::Counter(flights, benchmark::Counter::kIsRate);
+  // CPU per flight: the workers together, and this process (the coordinator side).
+  state.counters["cpu_ms_per_flight"] = (cpu_s(a->pid()) - a0 + cpu_s(b->pid()) - b0) * 1e3 / flights;
+  state.counters["coord_cpu_ms_per_flight"] = (cpu_s() - c0) * 1e3 / flights;
+}
+
+// The two side by side: every iteration flies the same batch in-process (2
+// threads) and then over DDS (2 workers x 1 slot), so slow phases of a shared
+// machine hit both alike. dds_vs_local = in-process time / DDS time (the
+// throughput ratio; the target is >= 0.95).
+void BM_Flights_DdsVsLocal(benchmark::State& state) {
+  const int domain = kDomainBase;
+  const auto tasks = throughput_flights(state);
+  LocalEvaluator local(2);
+  DdsEvaluator eval(settings(domain), "bench-pair", bench_cluster(), expected_samples);
+  auto a = bench_worker(domain, "bench-pair-a"), b = bench_worker(domain, "bench-pair-b");
+  if (!eval.wait_for_workers(30s, 2)) state.SkipWithError("workers did not join");
+  eval.evaluate(renumbered(tasks), nullptr);  // warm up both
+  local.evaluate(tasks, nullptr);
+  double local_s = 0, dds_s = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(local.evaluate(tasks, nullptr));
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(eval.evaluate(renumbered(tasks), nullptr));
+    const auto t2 = std::chrono::steady_clock::now();
+    local_s += std::chrono::duration<double>(t1 - t0).count();
+    dds_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t0).count());
+  }
+  const double flights = static_cast<double>(state.iterations() * tasks.size());
+  state.counters["local_flights_per_s"] = flights / local_s;
+  state.counters["dds_flights_per_s"] = flights / dds_s;
+  state.counters["dds_vs_local"] = local_s / dds_s;
 }
 
 std::vector<EvalTask> trivial_flight() {
@@ -194,7 +250,7 @@ class FakeWorker : public fdds::DataReaderListener {
     auto& pub = p_.publisher();
     status_ = pub.create_datawriter(&p_.workers_topic(), pdds::writer_qos(pdds::TopicKind::workers, pub));
     results_ = pub.create_datawriter(&p_.results_topic(), pdds::writer_qos(pdds::TopicKind::results, pub));
-    auto& f = p_.filtered_topic("fake", p_.tasks_topic(), "worker_id = %0", {pdds::sql_quote("fake")});
+    auto& f = p_.worker_tasks_topic("fake");
     reader_ = p_.subscriber().create_datareader(&f, pdds::reader_qos(pdds::TopicKind::tasks, p_.subscriber()), this);
     FlightResult r;
     r.leader_id = 3;
@@ -252,6 +308,7 @@ int run_fake_worker(int domain) {
 
 BENCHMARK(BM_Flights_Local2Threads)->Arg(20)->Arg(180)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
 BENCHMARK(BM_Flights_Dds2Workers)->Arg(20)->Arg(180)->Unit(benchmark::kMillisecond)->MinTime(3)->UseRealTime();
+BENCHMARK(BM_Flights_DdsVsLocal)->Arg(20)->Arg(180)->Unit(benchmark::kMillisecond)->MinTime(6)->UseManualTime();
 BENCHMARK(BM_Simulate_TrivialFlight)->Unit(benchmark::kMillisecond)->Iterations(200);
 BENCHMARK(BM_RoundTrip_TrivialFlight)->Unit(benchmark::kMillisecond)->Iterations(300)->UseRealTime();
 BENCHMARK(BM_Ingest_26KB_Results)->Arg(2000)->Unit(benchmark::kMillisecond)->Iterations(48)->UseRealTime();

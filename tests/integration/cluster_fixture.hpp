@@ -101,6 +101,7 @@ class WorkerProcess {
   WorkerProcess& operator=(const WorkerProcess&) = delete;
 
   bool started() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   void signal(int sig) const { ::kill(pid_, sig); }
   // Waits up to `timeout` for the exit; its exit code, or -1 (killed by a signal / still running).
   int wait_exit(std::chrono::seconds timeout) {
