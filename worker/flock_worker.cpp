@@ -158,8 +158,11 @@ class Worker : public fdds::DataReaderListener {
       hand_back(task, refuse);
       return;
     }
+    // No status here: the coordinator counts what it sent, and the status after
+    // the flight (and the heartbeat) tell it the rest. One fewer write and one
+    // fewer wake-up on the coordinator per flight: +2 % throughput on 2 cores
+    // with 25 s flights (bench_dds BM_Flights_DdsVsLocal/20, 0.90-0.92 -> 0.93).
     cv_.notify_all();
-    publish_status();
   }
 
   // The next queued job, marked running (caller holds mutex_). FIFO, except that
