@@ -118,7 +118,7 @@ ns_kill_hosts() {  # every process on the hosts, then the holders (only pids sti
   for f in "$ns_dir"/hosts/*.pid; do
     [ -f "$f" ] || continue
     p="$(cat "$f")"
-    [ "$(cat "/proc/$p/comm" 2>/dev/null)" = sleep ] && kill -KILL "$p" 2>/dev/null
+    [ "$(cat "/proc/$p/comm" 2>/dev/null)" = sleep ] && kill -KILL "$p" 2>/dev/null && { wait "$p" 2>/dev/null || true; }
   done
   return 0
 }
