@@ -57,7 +57,6 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     std::uint32_t free_slots = 0;     // as advertised in the newest WorkerStatus
     std::uint32_t accepting = 0;      // tasks it takes (free slots + free queue places), same status
     std::uint32_t sent_since_status = 0;  // attempts sent after that status arrived
-    std::uint32_t results_since_status = 0;  // results of its live attempts since then (each frees a place)
     std::uint64_t blocked_until_sequence = 0;  // after a hand-back: wait for a newer status
     int in_flight = 0;                // live attempts of this run on it
     int malformed_streak = 0;
@@ -182,7 +181,7 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
       w.participant = participant_key(info.publication_handle);
       w.instance = info.instance_handle;
       if (st.sequence_number() < w.last_sequence && was_alive) continue;  // out of order
-      if (st.sequence_number() != w.last_sequence) w.sent_since_status = 0, w.results_since_status = 0;
+      if (st.sequence_number() != w.last_sequence) w.sent_since_status = 0;
       w.last_sequence = st.sequence_number();
       w.slots = st.slots();
       w.prefetch = st.prefetch();
@@ -295,10 +294,6 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     auto worker = workers.find(r.worker_id());
     if (worker != workers.end() && worker->second.participant != sender) worker = workers.end();
     const bool authentic = worker != workers.end();
-    // Any answer to an attempt the worker holds frees that place on it.
-    if (const auto held = t.live.find(r.attempt());
-        authentic && held != t.live.end() && held->second.worker == r.worker_id())
-      ++worker->second.results_since_status;
     const std::string problem = result_problem(r, t.expected_robots, t.expected_samples);
     if (!problem.empty()) {
       if (worth_logging(++counters.dropped_malformed))
@@ -388,15 +383,14 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
   int credit(const Worker& w) const {
     if (!worker_ready(w) || w.last_sequence < w.blocked_until_sequence) return 0;
     const int accepts = static_cast<int>(std::max(w.free_slots, w.accepting));  // accepting 0: an older publisher
-    const int advertised = accepts - static_cast<int>(w.sent_since_status) + static_cast<int>(w.results_since_status);
+    const int advertised = accepts - static_cast<int>(w.sent_since_status);
     const int own_limit = static_cast<int>(w.slots + w.prefetch) - w.in_flight;
     return std::max(0, std::min(advertised, own_limit));
   }
 
   // The part of credit() that starts running at once (free slots, not queue places).
   int run_credit(const Worker& w) const {
-    const int free_now = std::min(static_cast<int>(w.free_slots) - static_cast<int>(w.sent_since_status) +
-                                      static_cast<int>(w.results_since_status),
+    const int free_now = std::min(static_cast<int>(w.free_slots) - static_cast<int>(w.sent_since_status),
                                   static_cast<int>(w.slots) - w.in_flight);
     return std::max(0, std::min(credit(w), free_now));
   }
@@ -410,8 +404,7 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
   // the flights ahead of it: with `ahead` tasks held there (as far as known) it
   // may wait ahead / slots flights, so it gets one more deadline_s per such wait.
   double attempt_deadline_s(const TaskState& t, const Worker& w) const {
-    const int ahead = std::max(w.in_flight, static_cast<int>(w.busy + w.sent_since_status) -
-                                                static_cast<int>(w.results_since_status));
+    const int ahead = std::max(w.in_flight, static_cast<int>(w.busy + w.sent_since_status));
     const int waits = ahead / static_cast<int>(std::max(1u, w.slots));
     return deadline_s(t) * (1 + waits);
   }

@@ -12,9 +12,6 @@
 // dispatch round trip. Queued tasks start in FIFO order, alternating between
 // runs when several runs have tasks queued here. A task beyond slots + K, or
 // one that arrives while stopping, is handed back (RESULT_HANDED_BACK).
-// Status: a heartbeat every lease / 3, and at once when the worker goes idle,
-// after a hand-back and while stopping; not per flight while it stays busy
-// (its coordinators count their sends and results).
 // SIGINT/SIGTERM: stop taking work, hand back queued tasks, finish running
 // flights, exit 0; a second signal hands back the running ones too and exits at once.
 #include <unistd.h>
@@ -159,7 +156,6 @@ class Worker : public fdds::DataReaderListener {
     if (!refuse.empty()) {
       spdlog::info("handing back task {}/{} attempt {}: {}", task.run_id(), task.task_id(), task.attempt(), refuse);
       hand_back(task, refuse);
-      publish_status();  // the coordinator waits for a newer status after a hand-back
       return;
     }
     // No status here: the coordinator counts what it sent, and the status after
@@ -220,11 +216,8 @@ class Worker : public fdds::DataReaderListener {
     const bool ok = result.status == FlightStatus::ok;
     bool publish = true;
     bool next = false;
-    bool draining = false;
-    bool idle = false;
     {
       std::lock_guard lock(mutex_);
-      draining = draining_ || quit_;
       --running_;
       running_tasks_.erase(key_of(t));
       held_.erase(key_of(t));
@@ -234,7 +227,6 @@ class Worker : public fdds::DataReaderListener {
         job = start_next_locked();  // running from now on: a drain no longer hands it back
         next = true;
       }
-      idle = running_ == 0 && queue_.empty();
     }
     if (publish) {
       write_result(t, result, ok ? idl::RESULT_OK : idl::RESULT_ERROR);
@@ -245,12 +237,7 @@ class Worker : public fdds::DataReaderListener {
                      result.error);
     }
     cv_.notify_all();
-    // The result itself tells its coordinator that a place is free again (it
-    // counts results since the last status), so while the worker streams
-    // flights no status follows; the heartbeat keeps monitors current. An idle
-    // worker says so at once (other runs on the pool may be waiting for it), as
-    // does one shutting down. One fewer write and wake-up per flight.
-    if (!publish || draining || idle) publish_status();
+    publish_status();
     return next;
   }
 

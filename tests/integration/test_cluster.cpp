@@ -149,35 +149,6 @@ TEST(Cluster, LateJoinerGetsWork) {
   EXPECT_GT(by_late, 0) << "the late joiner got no work";
 }
 
-// Pins: a busy worker is refilled from its results, not only from its status
-// (it publishes none per flight while it stays busy). One long flight and nine
-// short ones on a worker with 2 slots: the short ones must stream through the
-// second slot while the long one flies. Were refills to wait for a status, the
-// second slot would stay empty until the long flight ended (the worker idle)
-// or the next heartbeat (10 s here).
-TEST(Cluster, BusyWorkerIsRefilledFromItsResults) {
-  const int domain = 113;
-  auto tasks = short_flights(10, 0);
-  tasks[0].spec.flight.flocking_s = 600;  // about 25 short flights long
-  const auto want = local_reference(tasks);
-  ClusterConfig cluster = test_cluster();
-  cluster.lease_s = 30;
-  pdds::ParticipantSettings ps = settings(domain);
-  ps.lease_s = 30;
-  DdsEvaluator eval(ps, "refill", cluster, expected_samples);
-  WorkerProcess a({kWorkerExe, "--domain", std::to_string(domain), "--name", "streamer", "--slots", "2", "--prefetch",
-                   "0", "--lease", "30"},
-                  kLogDir, "streamer");
-  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
-  std::size_t long_done_at = 0;
-  const auto got = eval.evaluate(tasks, [&](const EvalOutcome& o, std::size_t done, std::size_t) {
-    if (o.task_id == tasks[0].task_id) long_done_at = done;
-  });
-  expect_identical(got, want);
-  EXPECT_GE(long_done_at, 8u) << "short flights waited for the long one: the free slot was not refilled";
-  EXPECT_EQ(eval.counters().handed_back, 0u) << "the results over-credited the worker";
-}
-
 // Pins: SIGTERM makes a worker finish or hand back its tasks and exit 0; no task is lost.
 TEST(Cluster, SigtermHandsBackAndExitsZero) {
   ShmCleaner cleaner;
