@@ -178,7 +178,16 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
       }
       auto& w = workers[st.worker_id()];
       const bool was_alive = w.alive;
-      w.participant = participant_key(info.publication_handle);
+      const std::string participant = participant_key(info.publication_handle);
+      if (!was_alive || participant != w.participant) {
+        // A worker back from a loss, or a new process under the same name: its
+        // numbering may restart (a block after a hand-back, numbered for the old
+        // process, would otherwise hold until the new one counted that far).
+        w.last_sequence = 0;
+        w.blocked_until_sequence = 0;
+        w.sent_since_status = 0;
+      }
+      w.participant = participant;
       w.instance = info.instance_handle;
       if (st.sequence_number() < w.last_sequence && was_alive) continue;  // out of order
       if (st.sequence_number() != w.last_sequence) w.sent_since_status = 0;

@@ -49,7 +49,8 @@ ns_init() {
   mkdir -p "$ns_dir/hosts"
   local sw; ns_holder -n; sw=$ns_last
   ns_wait_holder "$sw" || return 1
-  echo "$sw" > "$ns_dir/hosts/switch.pid"
+  readlink /proc/self/ns/net > "$ns_dir/hosts/caller.netns"
+  ns_record switch "$sw"
   ns_start_reaper $$
   nsenter -t "$sw" -n sh -ec '
     ip link set lo up
@@ -59,12 +60,20 @@ ns_init() {
 
 ns_pid() { cat "$ns_dir/hosts/$1.pid"; }
 
+# ns_record NAME PID: the holder's pid and its network namespace (hosts/NAME.pid,
+# hosts/NAME.netns). Cleanup finds a host's processes by that namespace, so it
+# works after the holder died and never touches a reused pid.
+ns_record() {
+  readlink "/proc/$2/ns/net" > "$ns_dir/hosts/$1.netns"
+  echo "$2" > "$ns_dir/hosts/$1.pid"
+}
+
 ns_host() {  # ns_host NAME ADDR/PREFIX
   local name="$1" addr="$2" pid sw
   sw="$(ns_pid switch)"
   ns_holder -n -m -u --propagation private; pid=$ns_last
   ns_wait_holder "$pid" || return 1
-  echo "$pid" > "$ns_dir/hosts/$name.pid"
+  ns_record "$name" "$pid"
   nsenter -t "$pid" -m -u sh -ec "mount -t tmpfs -o size=512m,mode=1777 tmpfs /dev/shm; hostname '$name'"
   nsenter -t "$sw" -n ip link add "p-$name" type veth peer name eth0 netns "$pid"
   nsenter -t "$sw" -n sh -ec "ip link set 'p-$name' master br0; ip link set 'p-$name' up"
@@ -97,29 +106,25 @@ ns_multicast() {  # ns_multicast NAME on|off: the host's eth0 and its switch por
   fi
 }
 
-ns_procs() {  # pids of every process running in a host's network namespace (not the holder)
-  local f ns p
-  for f in "$ns_dir"/hosts/*.pid; do
-    [ -f "$f" ] || continue
-    p="$(cat "$f")"
-    ns="$(readlink "/proc/$p/ns/net" 2>/dev/null)" || continue
+ns_procs() {  # pids of every process in a host's recorded network namespace (holders included)
+  local f ns caller d
+  caller="$(cat "$ns_dir/hosts/caller.netns" 2>/dev/null)" || return 0
+  for f in "$ns_dir"/hosts/*.netns; do
+    [ -f "$f" ] && [ "$f" != "$ns_dir/hosts/caller.netns" ] || continue
+    ns="$(cat "$f")"
+    [ -n "$ns" ] && [ "$ns" != "$caller" ] || continue  # never the caller's own namespace
     for d in /proc/[0-9]*; do
-      [ "${d#/proc/}" = "$p" ] && continue
       [ "$(readlink "$d/ns/net" 2>/dev/null)" = "$ns" ] && echo "${d#/proc/}"
     done
   done
 }
 
-ns_kill_hosts() {  # every process on the hosts, then the holders (only pids still running sleep)
-  local p f
-  for p in $(ns_procs); do kill -TERM "$p" 2>/dev/null || true; done
+ns_kill_hosts() {  # every process on the hosts, holders last
+  local p holders=" "
+  for f in "$ns_dir"/hosts/*.pid; do [ -f "$f" ] && holders+="$(cat "$f") "; done
+  for p in $(ns_procs); do [[ "$holders" == *" $p "* ]] || kill -TERM "$p" 2>/dev/null || true; done
   sleep 0.3
-  for p in $(ns_procs); do kill -KILL "$p" 2>/dev/null || true; done
-  for f in "$ns_dir"/hosts/*.pid; do
-    [ -f "$f" ] || continue
-    p="$(cat "$f")"
-    [ "$(cat "/proc/$p/comm" 2>/dev/null)" = sleep ] && kill -KILL "$p" 2>/dev/null && { wait "$p" 2>/dev/null || true; }
-  done
+  for p in $(ns_procs); do kill -KILL "$p" 2>/dev/null || true; done  # the holders too: still in their namespace
   return 0
 }
 
@@ -134,8 +139,16 @@ ns_start_reaper() {  # ns_start_reaper OWNER_PID: a detached watcher that cleans
 
 ns_cleanup() {
   local p
-  [ -n "$ns_dir" ] && ns_kill_hosts
-  for p in "${ns_pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  local recorded=" "
+  if [ -n "$ns_dir" ]; then
+    for f in "$ns_dir"/hosts/*.pid; do [ -f "$f" ] && recorded+="$(cat "$f") "; done
+    ns_kill_hosts
+  fi
+  # A holder that never got recorded (its host failed half-way) is killed here;
+  # recorded ones are gone already (their pids may be reused by now: not again).
+  for p in "${ns_pids[@]}"; do
+    [[ "$recorded" == *" $p "* ]] || { [ "$(cat "/proc/$p/comm" 2>/dev/null)" = sleep ] && kill -KILL "$p" 2>/dev/null; }
+  done
   for p in "${ns_pids[@]}"; do wait "$p" 2>/dev/null || true; done
   ns_pids=()
   [ -n "$ns_dir" ] && rm -rf "$ns_dir/hosts"  # also tells the reaper its work is done
