@@ -262,6 +262,9 @@ int main(int argc, char** argv) {
           });
       dds_evaluator = pool.get();
       publisher = std::make_unique<ProgressPublisher>(pool->participant(), run_id);
+      // Every endpoint exists now: announce at once, so monitors and workers
+      // match well before the first flight (dds::Participant starts disabled).
+      pool->participant().enable();
       evaluator_owner = std::move(pool);
       spdlog::info("run id {} on DDS domain {}", run_id, ps.domain);
     } else {
