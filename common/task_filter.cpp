@@ -18,10 +18,12 @@ bool WorkerIdFilter::evaluate(const SerializedPayload& payload, const FilterSamp
     eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload.data), payload.length);
     eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
     cdr.read_encapsulation();
-    std::string run_id;
+    std::uint32_t run_id_length = 0;  // skipped, not copied: this runs per task per worker
+    cdr >> run_id_length;
+    if (!cdr.jump(run_id_length)) return false;
     std::uint64_t task_id = 0;
     std::string worker_id;
-    cdr >> run_id >> task_id >> worker_id;
+    cdr >> task_id >> worker_id;
     return worker_id == worker_id_;
   } catch (const eprosima::fastcdr::exception::Exception&) {
     return false;

@@ -163,7 +163,7 @@ int main(int argc, char** argv) {
   int spawn_workers = 0, worker_slots = 1;
   std::optional<int> domain;
   std::string profile, worker_exe;
-  auto* workers_flag = app.add_flag(
+  app.add_flag(
       "--workers", use_workers,
       "Run flights on the flock-worker pool of the DDS domain (waits, saying so, while no worker is there)");
   app.add_option("--spawn-workers", spawn_workers,
@@ -185,7 +185,6 @@ int main(int argc, char** argv) {
                  "FASTRTPS_DEFAULT_PROFILES_FILE, else loopback-only transports)")
       ->check(CLI::ExistingFile);
   app.add_option("--worker-exe", worker_exe, "flock-worker executable for --spawn-workers (default: next to this one)");
-  (void)workers_flag;
   app.add_option("--log-level", log_level, "Log level: trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.get_formatter()->column_width(28);

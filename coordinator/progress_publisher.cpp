@@ -10,18 +10,25 @@ namespace privflock {
 
 namespace fdds = eprosima::fastdds::dds;
 
+namespace {
+
+fdds::DataWriter* progress_writer(dds::Participant& participant) {
+  auto& pub = participant.publisher();
+  auto* writer = pub.create_datawriter(&participant.progress_topic(), dds::writer_qos(dds::TopicKind::progress, pub));
+  if (!writer) throw std::runtime_error("cannot create the run progress writer");
+  return writer;
+}
+
+}  // namespace
+
 ProgressPublisher::ProgressPublisher(dds::Participant& participant, std::string run_id)
     : participant_(&participant), run_id_(std::move(run_id)) {
-  auto& pub = participant_->publisher();
-  writer_ = pub.create_datawriter(&participant_->progress_topic(), dds::writer_qos(dds::TopicKind::progress, pub));
-  if (!writer_) throw std::runtime_error("cannot create the run progress writer");
+  writer_ = progress_writer(*participant_);
 }
 
 ProgressPublisher::ProgressPublisher(const dds::ParticipantSettings& settings, std::string run_id)
     : own_(std::make_unique<dds::Participant>(settings)), participant_(own_.get()), run_id_(std::move(run_id)) {
-  auto& pub = participant_->publisher();
-  writer_ = pub.create_datawriter(&participant_->progress_topic(), dds::writer_qos(dds::TopicKind::progress, pub));
-  if (!writer_) throw std::runtime_error("cannot create the run progress writer");
+  writer_ = progress_writer(*participant_);
   participant_->enable();
 }
 

@@ -74,7 +74,8 @@ using TaskKey = std::tuple<std::string, std::uint64_t, std::uint32_t>;  // run, 
 class Worker : public fdds::DataReaderListener {
  public:
   explicit Worker(const WorkerOptions& o)
-      : id_(o.name.empty() ? host_name() + ":" + std::to_string(getpid()) : o.name),
+      : host_(host_name()),
+        id_(o.name.empty() ? host_ + ":" + std::to_string(getpid()) : o.name),
         slots_(o.slots > 0 ? o.slots : std::max(1u, std::thread::hardware_concurrency())),
         prefetch_(std::max(0, o.prefetch)),
         lease_s_(o.lease_s),
@@ -139,7 +140,7 @@ class Worker : public fdds::DataReaderListener {
   };
 
   void on_task(idl::FlightTask&& task) {
-    TaskKey key{task.run_id(), task.task_id(), task.attempt()};
+    const TaskKey key = key_of(task);
     std::string refuse;
     {
       std::lock_guard lock(mutex_);
@@ -219,9 +220,10 @@ class Worker : public fdds::DataReaderListener {
     {
       std::lock_guard lock(mutex_);
       --running_;
-      running_tasks_.erase(key_of(t));
-      held_.erase(key_of(t));
-      if (handed_back_running_.erase(key_of(t))) publish = false;  // already handed back on a 2nd signal
+      const TaskKey key = key_of(t);
+      running_tasks_.erase(key);
+      held_.erase(key);
+      if (handed_back_running_.erase(key)) publish = false;  // already handed back on a 2nd signal
       (ok ? flights_done_ : flights_failed_)++;
       if (!quit_ && !draining_ && !queue_.empty()) {
         job = start_next_locked();  // running from now on: a drain no longer hands it back
@@ -303,7 +305,7 @@ class Worker : public fdds::DataReaderListener {
       s.state(forced ? *forced : draining_ ? idl::WORKER_DRAINING : busy > 0 ? idl::WORKER_BUSY : idl::WORKER_IDLE);
     }
     s.worker_id(id_);
-    s.host(host_name());
+    s.host(host_);
     s.pid(static_cast<std::uint32_t>(getpid()));
     s.version(PRIVFLOCK_VERSION);
     s.slots(static_cast<std::uint32_t>(slots_));
@@ -371,6 +373,7 @@ class Worker : public fdds::DataReaderListener {
   }
 
   // Constant after construction.
+  const std::string host_;  // this machine's name, once (every status carries it)
   const std::string id_;
   const int slots_;
   const int prefetch_;
