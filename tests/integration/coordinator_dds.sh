@@ -60,6 +60,7 @@ start_worker survivor
 "$coord" "$exp" --out "$w/victim" --workers --domain "$domain" > "$w/victim.log" 2>&1 &
 cpid=$!
 for _ in $(seq 1 2000); do [ "$(lines "$w/victim/generations.jsonl")" -ge 2 ] && break; sleep 0.01; done
+kill -0 "$cpid" 2>/dev/null || fail "the run ended before its worker was killed"
 kill -9 "$victim"
 wait "$cpid" || fail "run with a killed worker"
 same "$w/victim"
@@ -69,6 +70,7 @@ echo "ok: worker killed mid-run"
 "$coord" "$exp" --out "$w/resumed" --workers --domain "$domain" > "$w/resumed1.log" 2>&1 &
 cpid=$!
 for _ in $(seq 1 2000); do [ "$(lines "$w/resumed/generations.jsonl")" -ge 3 ] && break; sleep 0.01; done
+kill -0 "$cpid" 2>/dev/null || fail "the run ended before the coordinator was killed"
 kill -9 "$cpid"; wait "$cpid" 2>/dev/null || true
 "$coord" "$exp" --resume "$w/resumed" --workers --domain "$domain" > "$w/resumed2.log" 2>&1 || fail "resume over DDS"
 same "$w/resumed"

@@ -210,6 +210,7 @@ real_run)
                          and (.best_genetic_history | length) as $h | ($h == .generation or $h == .generation - 1)'
   rc=0
   for _ in $(seq 1 900); do kill -0 $coord 2>/dev/null || break; sleep 0.1; done
+  ! kill -0 $coord 2>/dev/null || fail "flock-coordinator still running after 90 s"
   wait $coord || rc=$?
   [ "$rc" = 0 ] || { cat "$tmp/coord.log" >&2; fail "flock-coordinator exited $rc"; }
   [ -s "$tmp/run/summary.json" ] || fail "the run wrote no summary.json"
@@ -219,6 +220,7 @@ real_run)
   grep -q 'initial population (generation 0)' "$tmp/follow.log" || fail "no generation 0 line"
   [ "$(grep -c 'finished generation [1-8]/8' "$tmp/follow.log")" = 8 ] || fail "want 8 generation lines"
   [ "$(grep -c ' joined (host' "$tmp/follow.log")" = 2 ] || fail "want 2 workers joined"
+  [ "$(grep -c ' left (' "$tmp/follow.log")" = 2 ] || fail "want 2 workers left"
   ! grep -q ' lost (' "$tmp/follow.log" || fail "a spawned worker was reported lost"
   ;;
 
