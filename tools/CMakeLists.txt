@@ -7,7 +7,7 @@ target_link_libraries(flock-sim PRIVATE privflock_worker CLI11::CLI11 nlohmann_j
 # flock-disc: discriminator weights (info, init), inference (predict),
 # training (train) and data collection from simulated flights (collect).
 add_executable(flock-disc flock_disc.cpp)
-target_link_libraries(flock-disc PRIVATE privflock_coordinator privflock_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(flock-disc PRIVATE privflock_adversary privflock_cluster privflock_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # flock-monitor: live dashboard / JSON snapshot / event log of the runs and
 # workers on a DDS domain. The state model and rendering are a library so the

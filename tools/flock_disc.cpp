@@ -25,11 +25,11 @@
 #include "common/chromosome.hpp"
 #include "common/config.hpp"
 #include "common/objective.hpp"
-#include "coordinator/local_evaluator.hpp"
-#include "coordinator/npy.hpp"
-#include "coordinator/trainer.hpp"
-#include "coordinator/weights_file.hpp"
-#include "coordinator/windows.hpp"
+#include "coordinator/cluster/local_evaluator.hpp"
+#include "coordinator/files/npy.hpp"
+#include "coordinator/adversary/trainer.hpp"
+#include "coordinator/adversary/weights_file.hpp"
+#include "coordinator/adversary/windows.hpp"
 #include "worker/simulator.hpp"
 
 namespace {

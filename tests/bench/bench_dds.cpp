@@ -29,8 +29,8 @@
 #include <privflock_idl/status.h>
 #include <spdlog/spdlog.h>
 
-#include "coordinator/dds_evaluator.hpp"
-#include "coordinator/local_evaluator.hpp"
+#include "coordinator/cluster/dds_evaluator.hpp"
+#include "coordinator/cluster/local_evaluator.hpp"
 #include "tests/integration/cluster_fixture.hpp"
 
 using namespace privflock;

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "common/rng.hpp"
-#include "coordinator/trainer.hpp"
+#include "coordinator/adversary/trainer.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <atomic>
 #include <cstdlib>
 
-#include "coordinator/trainer.hpp"
+#include "coordinator/adversary/trainer.hpp"
 #include "disc_test_util.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);

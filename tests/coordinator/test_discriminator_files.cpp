@@ -4,10 +4,10 @@
 
 #include <cstring>
 
-#include "coordinator/npy.hpp"
-#include "coordinator/trainer.hpp"
-#include "coordinator/weights_file.hpp"
-#include "coordinator/windows.hpp"
+#include "coordinator/files/npy.hpp"
+#include "coordinator/adversary/trainer.hpp"
+#include "coordinator/adversary/weights_file.hpp"
+#include "coordinator/adversary/windows.hpp"
 #include "disc_test_util.hpp"
 
 namespace privflock {

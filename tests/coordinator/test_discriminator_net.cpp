@@ -5,9 +5,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "coordinator/cross_entropy.hpp"
-#include "coordinator/discriminator_net.hpp"
-#include "coordinator/trainer.hpp"
+#include "coordinator/nn/cross_entropy.hpp"
+#include "coordinator/nn/discriminator_net.hpp"
+#include "coordinator/adversary/trainer.hpp"
 #include "disc_test_util.hpp"
 
 namespace privflock {

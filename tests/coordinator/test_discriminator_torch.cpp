@@ -7,9 +7,9 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "coordinator/npy.hpp"
-#include "coordinator/trainer.hpp"
-#include "coordinator/weights_file.hpp"
+#include "coordinator/files/npy.hpp"
+#include "coordinator/adversary/trainer.hpp"
+#include "coordinator/adversary/weights_file.hpp"
 #include "disc_test_util.hpp"
 
 namespace privflock {

@@ -1,7 +1,7 @@
 // Tests for coordinator/ga.*: pagmo-sga operators, μ+λ reinsertion,
 // determinism and checkpoint round trips. The distributional comparison with
 // pagmo itself is in test_ga_pagmo.cpp.
-#include "coordinator/ga.hpp"
+#include "coordinator/ga/ga.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -5,7 +5,7 @@
 // population 10, 50 generations) must give final-best distributions that a
 // two-sided Mann-Whitney U test cannot tell apart at alpha = 0.01, with medians
 // within a factor of 1.5 of each other. Test-only dependency on pagmo.
-#include "coordinator/ga.hpp"
+#include "coordinator/ga/ga.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -16,8 +16,8 @@
 #include <new>
 #include <vector>
 
-#include "coordinator/discriminator_net.hpp"
-#include "coordinator/trainer.hpp"
+#include "coordinator/nn/discriminator_net.hpp"
+#include "coordinator/adversary/trainer.hpp"
 #include "disc_test_util.hpp"
 
 namespace {

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <limits>
 
-#include "coordinator/batchnorm2d.hpp"
-#include "coordinator/conv2d.hpp"
-#include "coordinator/cross_entropy.hpp"
-#include "coordinator/elementwise.hpp"
-#include "coordinator/linear.hpp"
-#include "coordinator/max_pool.hpp"
+#include "coordinator/nn/batchnorm2d.hpp"
+#include "coordinator/nn/conv2d.hpp"
+#include "coordinator/nn/cross_entropy.hpp"
+#include "coordinator/nn/elementwise.hpp"
+#include "coordinator/nn/linear.hpp"
+#include "coordinator/nn/max_pool.hpp"
 #include "disc_test_util.hpp"
 
 namespace privflock::nn {

@@ -6,9 +6,9 @@
 
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
-#include "coordinator/checkpoint_file.hpp"
-#include "coordinator/local_evaluator.hpp"
-#include "coordinator/run_loop.hpp"
+#include "coordinator/files/checkpoint_file.hpp"
+#include "coordinator/cluster/local_evaluator.hpp"
+#include "coordinator/run/run_loop.hpp"
 
 namespace fs = std::filesystem;
 using namespace privflock;

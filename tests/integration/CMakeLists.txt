@@ -11,7 +11,7 @@ set_tests_properties(coordinator_resume coordinator_cli PROPERTIES TIMEOUT 300)
 
 # The cluster: DdsEvaluator against real flock-worker processes. Each test uses
 # its own DDS domain (101..), so ctest -j can run them side by side.
-privflock_add_gtest(test_cluster SOURCES test_cluster.cpp LIBS privflock_coordinator privflock_worker)
+privflock_add_gtest(test_cluster SOURCES test_cluster.cpp LIBS privflock_cluster privflock_worker)
 target_compile_definitions(test_cluster PRIVATE FLOCK_WORKER_EXE="$<TARGET_FILE:flock-worker>")
 add_dependencies(test_cluster flock-worker)
 

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "common/wire.hpp"
-#include "coordinator/evaluator.hpp"
+#include "coordinator/cluster/evaluator.hpp"
 #include "worker/simulator.hpp"
 
 extern char** environ;

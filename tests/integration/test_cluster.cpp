@@ -19,9 +19,9 @@
 #include <gtest/gtest.h>
 #include <privflock_idl/flight.h>
 
-#include "coordinator/dds_evaluator.hpp"
-#include "coordinator/local_evaluator.hpp"
-#include "coordinator/progress_publisher.hpp"
+#include "coordinator/cluster/dds_evaluator.hpp"
+#include "coordinator/cluster/local_evaluator.hpp"
+#include "coordinator/cluster/progress_publisher.hpp"
 #include "tests/integration/cluster_fixture.hpp"
 
 using namespace privflock;

@@ -1,0 +1,77 @@
+// The adversary as the run loop sees it: the discriminator network, its
+// optimiser, its training set (the windows of the K most recent qualifying
+// flights) and every random stream it uses, as one object whose whole state
+// serialises into a checkpoint. Built on discriminator_net.hpp, trainer.hpp
+// and windows.hpp.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/config.hpp"
+#include "common/flight.hpp"
+
+namespace privflock {
+
+// How the adversary judged one flight's windows (evaluation mode).
+struct FlightJudgement {
+  double mean_cross_entropy = 0;  // over the flight's windows
+  double accuracy = 0;            // share of windows whose argmax is the leader
+  double confidence = 0;          // mean softmax probability of the true leader
+  int windows = 0;
+};
+
+struct EpochReport {
+  double loss = 0;      // mean training loss
+  double accuracy = 0;  // training accuracy
+  int windows = 0;      // training windows used
+};
+
+class Adversary {
+ public:
+  // A fresh network with PyTorch's default initialisation from `seed`.
+  Adversary(const DiscriminatorConfig& cfg, int robots, std::uint64_t seed);
+  ~Adversary();
+  Adversary(const Adversary&) = delete;
+  Adversary& operator=(const Adversary&) = delete;
+
+  // Replaces the weights with a weights file's; throws std::runtime_error
+  // (naming both shapes) when the file does not fit this network.
+  void load_weights(const std::string& path);
+  // The weights file bytes (coordinator/adversary/weights_file.hpp format).
+  std::string weights_bytes() const;
+
+  // Windows of one flight (non-overlapping, centred), labelled with its leader.
+  int window_count(const FlightResult& r) const;
+
+  // Scores a flight with the current network in evaluation mode.
+  FlightJudgement judge(const FlightResult& r);
+
+  // Trains `epochs` epochs on the given flights' windows (pretraining).
+  // Returns the last epoch's report; `on_epoch(epoch, report)` after each.
+  EpochReport train_on(const std::vector<const FlightResult*>& flights, int epochs,
+                       const std::function<void(int, const EpochReport&)>& on_epoch = {});
+  // Accuracy of the current network on the given flights' windows.
+  double accuracy_on(const std::vector<const FlightResult*>& flights);
+
+  // The online training set: adds a flight's windows (the oldest flight drops
+  // out beyond discriminator.train_flights).
+  void archive_flight(const FlightResult& r);
+  int archived_flights() const;
+  // One or more epochs (discriminator.epochs_per_generation) on the archive.
+  EpochReport train_generation();
+
+  // Everything: weights, BatchNorm statistics, momentum, archive, RNG states.
+  std::string save_state() const;
+  // Throws std::runtime_error on a damaged or mismatched state.
+  void restore_state(const std::string& bytes);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace privflock

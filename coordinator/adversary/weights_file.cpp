@@ -1,0 +1,177 @@
+#include "coordinator/adversary/weights_file.hpp"
+
+#include <algorithm>
+#include <set>
+
+namespace privflock {
+namespace {
+
+constexpr std::array<char, 8> kWeightsMagic{'P', 'F', 'L', 'K', 'D', 'I', 'S', 'C'};
+constexpr std::array<char, 8> kSgdMagic{'P', 'F', 'L', 'K', 'S', 'G', 'D', '\0'};
+
+std::vector<std::int64_t> header_of(const nn::DiscriminatorShape& s) {
+  return {s.robots, s.samples, s.channels, s.hidden};
+}
+
+std::string shape_text(const nn::DiscriminatorShape& s) {
+  return "N=" + std::to_string(s.robots) + " C=" + std::to_string(s.samples) +
+         " channels=" + std::to_string(s.channels) + " hidden=" + std::to_string(s.hidden);
+}
+
+void check_version(const TensorFile& f, std::uint32_t supported, const std::string& source) {
+  if (f.version != supported)
+    throw FileFormatError(source + ": version " + std::to_string(f.version) +
+                          " is not supported (this build reads version " + std::to_string(supported) + ")");
+}
+
+const Tensor& require(const TensorFile& f, const std::string& name, DType dtype,
+                      const std::vector<std::int64_t>& shape, const std::string& source) {
+  const Tensor* t = f.find(name);
+  if (t == nullptr) throw FileFormatError(source + ": missing tensor '" + name + "'");
+  if (t->dtype != dtype)
+    throw FileFormatError(source + ": tensor '" + name + "' is " + to_string(t->dtype) + ", expected " +
+                          to_string(dtype));
+  if (t->shape != shape)
+    throw FileFormatError(source + ": tensor '" + name + "' has shape " + shape_string(t->shape) +
+                          " in the file but the network expects " + shape_string(shape));
+  return *t;
+}
+
+void copy_into(const Tensor& t, std::vector<float>& dst) {
+  const auto v = t.to_f32();
+  std::copy(v.begin(), v.end(), dst.begin());
+}
+
+std::vector<std::int64_t> bn_shape(const nn::DiscriminatorNet<float>& net) {
+  return {net.shape().channels};
+}
+
+}  // namespace
+
+std::string encode_weights(const nn::DiscriminatorNet<float>& net) {
+  TensorFile f;
+  f.magic = kWeightsMagic;
+  f.version = kWeightsVersion;
+  f.header = header_of(net.shape());
+  const auto params = net.parameters();
+  auto add_param = [&](const nn::Param<float>& p) {
+    f.tensors.push_back(Tensor::from_f32(p.name, p.shape, p.value.data()));
+  };
+  add_param(*params[0]);
+  add_param(*params[1]);
+  add_param(*params[2]);
+  add_param(*params[3]);
+  const auto& bn = net.batchnorm();
+  f.tensors.push_back(Tensor::from_f32("bn.running_mean", bn_shape(net), bn.running_mean().data()));
+  f.tensors.push_back(Tensor::from_f32("bn.running_var", bn_shape(net), bn.running_var().data()));
+  const std::int64_t tracked = bn.num_batches_tracked();
+  f.tensors.push_back(Tensor::from_i64("bn.num_batches_tracked", {}, &tracked));
+  for (int i = 4; i < 8; ++i) add_param(*params[i]);
+  return encode_tensor_file(f);
+}
+
+void save_weights(const nn::DiscriminatorNet<float>& net, const std::string& path) {
+  write_file_bytes(path, encode_weights(net));
+}
+
+nn::DiscriminatorShape weights_shape(const TensorFile& f, const std::string& source, double dropout) {
+  check_version(f, kWeightsVersion, source);
+  if (f.header.size() != 4)
+    throw FileFormatError(source + ": header has " + std::to_string(f.header.size()) +
+                          " values, expected 4 (N, C, channels, hidden)");
+  for (auto v : f.header)
+    if (v < 1 || v > (1 << 20))
+      throw FileFormatError(source + ": corrupt header value " + std::to_string(v));
+  nn::DiscriminatorShape s;
+  s.robots = static_cast<int>(f.header[0]);
+  s.samples = static_cast<int>(f.header[1]);
+  s.channels = static_cast<int>(f.header[2]);
+  s.hidden = static_cast<int>(f.header[3]);
+  s.dropout = dropout;
+  return s;
+}
+
+void decode_weights_into(nn::DiscriminatorNet<float>& net, std::string_view bytes, const std::string& source) {
+  const TensorFile f = decode_tensor_file(bytes, kWeightsMagic, source);
+  nn::DiscriminatorShape file_shape = weights_shape(f, source, net.shape().dropout);
+  if (!(file_shape == net.shape()))
+    throw FileFormatError(source + ": weights are for " + shape_text(file_shape) +
+                          " but the network is " + shape_text(net.shape()));
+  // Validate everything before touching the network.
+  std::set<std::string> expected;
+  std::vector<const Tensor*> found;
+  for (const auto* p : net.parameters()) {
+    found.push_back(&require(f, p->name, DType::f32, p->shape, source));
+    expected.insert(p->name);
+  }
+  const Tensor& rm = require(f, "bn.running_mean", DType::f32, bn_shape(net), source);
+  const Tensor& rv = require(f, "bn.running_var", DType::f32, bn_shape(net), source);
+  const Tensor& nbt = require(f, "bn.num_batches_tracked", DType::i64, {}, source);
+  expected.insert({"bn.running_mean", "bn.running_var", "bn.num_batches_tracked"});
+  for (const auto& t : f.tensors)
+    if (!expected.count(t.name)) throw FileFormatError(source + ": unexpected tensor '" + t.name + "'");
+  if (f.tensors.size() != expected.size())
+    throw FileFormatError(source + ": duplicate tensors (" + std::to_string(f.tensors.size()) + " records)");
+  auto params = net.parameters();
+  for (std::size_t i = 0; i < params.size(); ++i) copy_into(*found[i], params[i]->value);
+  copy_into(rm, net.batchnorm().running_mean());
+  copy_into(rv, net.batchnorm().running_var());
+  net.batchnorm().num_batches_tracked() = nbt.to_i64().at(0);
+}
+
+nn::DiscriminatorNet<float> decode_weights(std::string_view bytes, const std::string& source, double dropout) {
+  const TensorFile f = decode_tensor_file(bytes, kWeightsMagic, source);
+  nn::DiscriminatorNet<float> net(weights_shape(f, source, dropout));
+  decode_weights_into(net, bytes, source);
+  return net;
+}
+
+nn::DiscriminatorNet<float> load_weights(const std::string& path, double dropout) {
+  return decode_weights(read_file_bytes(path), path, dropout);
+}
+
+void load_weights_into(nn::DiscriminatorNet<float>& net, const std::string& path) {
+  decode_weights_into(net, read_file_bytes(path), path);
+}
+
+std::string encode_optimizer_state(const nn::Sgd<float>& sgd, const nn::DiscriminatorNet<float>& net) {
+  TensorFile f;
+  f.magic = kSgdMagic;
+  f.version = kOptimizerStateVersion;
+  f.header = header_of(net.shape());
+  f.header.push_back(sgd.steps());
+  const auto params = net.parameters();
+  const auto& bufs = sgd.momentum_buffers();
+  if (bufs.size() != params.size())
+    throw FileFormatError("encode_optimizer_state: optimiser has " + std::to_string(bufs.size()) +
+                          " buffers, network " + std::to_string(params.size()) + " parameters");
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    if (bufs[i].size() != params[i]->size())
+      throw FileFormatError("encode_optimizer_state: buffer size mismatch for " + params[i]->name);
+    f.tensors.push_back(Tensor::from_f32("momentum." + params[i]->name, params[i]->shape, bufs[i].data()));
+  }
+  return encode_tensor_file(f);
+}
+
+void decode_optimizer_state(nn::Sgd<float>& sgd, const nn::DiscriminatorNet<float>& net,
+                            std::string_view bytes, const std::string& source) {
+  const TensorFile f = decode_tensor_file(bytes, kSgdMagic, source);
+  check_version(f, kOptimizerStateVersion, source);
+  auto want = header_of(net.shape());
+  if (f.header.size() != 5 || !std::equal(want.begin(), want.end(), f.header.begin()))
+    throw FileFormatError(source + ": optimiser state header " + shape_string(f.header) +
+                          " does not match the network " + shape_string(want) + " + [steps]");
+  const auto params = net.parameters();
+  if (f.tensors.size() != params.size())
+    throw FileFormatError(source + ": " + std::to_string(f.tensors.size()) + " momentum tensors, expected " +
+                          std::to_string(params.size()));
+  std::vector<std::vector<float>> bufs;
+  for (const auto* p : params) bufs.push_back(require(f, "momentum." + p->name, DType::f32, p->shape, source).to_f32());
+  try {
+    sgd.set_state(std::move(bufs), f.header[4]);
+  } catch (const std::invalid_argument& e) {
+    throw FileFormatError(source + ": " + e.what());
+  }
+}
+
+}  // namespace privflock
