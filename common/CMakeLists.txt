@@ -2,6 +2,7 @@
 # repeatable RNG, conversions to and from the DDS types. Used by every process.
 add_library(privflock_common STATIC
   config.cpp
+  json_codec.cpp
   chromosome.cpp
   objective.cpp
   wire.cpp
