@@ -140,9 +140,18 @@ TEST(Cluster, LateJoinerGetsWork) {
   WorkerProcess a(kWorkerExe, domain, "early", 1, kLease_s, kLogDir);
   ASSERT_TRUE(eval.wait_for_workers(20s, 1));
   std::unique_ptr<WorkerProcess> late;
+  bool late_ready = false;
   const auto got = eval.evaluate(tasks, [&](const EvalOutcome&, std::size_t done, std::size_t) {
-    if (done == 1) late = std::make_unique<WorkerProcess>(kWorkerExe, domain, "late", 1, kLease_s, kLogDir);
+    if (done != 1) return;
+    // Hold the batch (no dispatch happens during a progress callback) until the
+    // late worker is matched, so work is certainly left for it however fast
+    // the early worker flies.
+    late = std::make_unique<WorkerProcess>(kWorkerExe, domain, "late", 1, kLease_s, kLogDir);
+    const auto end = std::chrono::steady_clock::now() + 20s;
+    while (!(late_ready = eval.ready_workers() >= 2) && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(20ms);
   });
+  ASSERT_TRUE(late_ready) << "the late worker was not ready within 20 s; see " << late->log();
   expect_identical(got, want);
   int by_late = 0;
   for (auto& o : got) by_late += o.worker == "late";
