@@ -15,11 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "common/atomic_file.hpp"
 #include "common/chromosome.hpp"
 #include "common/config.hpp"
 #include "common/flight.hpp"
+#include "common/json_codec.hpp"
 #include "common/objective.hpp"
 #include "worker/simulator.hpp"
+#include "worker/trajectory_csv.hpp"
 
 namespace {
 
@@ -41,22 +44,6 @@ json stats_json(const FlightStats& s) {
           {"connected_fraction", s.connected_fraction}};
 }
 
-// NaN / inf are not JSON; print them as null rather than failing.
-json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-
-void write_csv(const std::string& path, const FlightTrace& trace) {
-  std::FILE* out = std::fopen(path.c_str(), "w");
-  if (out == nullptr) throw std::runtime_error("cannot write CSV file '" + path + "'");
-  std::fprintf(out, "t,robot,x,y,z,vx,vy,vz,is_leader,tracking_error\n");
-  for (const TraceSample& r : trace.samples) {
-    std::fprintf(out, "%.4f,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g\n", r.t_s, r.robot, r.p_W.x,
-                 r.p_W.y, r.p_W.z, r.v_W.x, r.v_W.y, r.v_W.z, r.is_leader ? 1 : 0,
-                 r.tracking_error_m);
-  }
-  const bool failed = std::ferror(out) != 0;
-  if (std::fclose(out) != 0 || failed)
-    throw std::runtime_error("error writing CSV file '" + path + "'");
-}
 
 }  // namespace
 
@@ -174,24 +161,24 @@ int main(int argc, char** argv) {
   if (r.status == FlightStatus::ok) {
     json stats = stats_json(r.stats);
     for (auto& [key, value] : stats.items()) {
-      if (value.is_number_float()) value = number(value.get<double>());
+      if (value.is_number_float()) value = number_or_null(value.get<double>());
     }
     out["stats"] = stats;
     const MetricVector m = metric_vector(r.stats, experiment.objective);
     json mj = json::object();
     json mv = json::array();
     for (int k = 0; k < kMetricCount; ++k) {
-      mj[kMetricNames[static_cast<std::size_t>(k)]] = number(m[static_cast<std::size_t>(k)]);
-      mv.push_back(number(m[static_cast<std::size_t>(k)]));
+      mj[kMetricNames[static_cast<std::size_t>(k)]] = number_or_null(m[static_cast<std::size_t>(k)]);
+      mv.push_back(number_or_null(m[static_cast<std::size_t>(k)]));
     }
     out["m"] = mv;
     out["metrics"] = mj;
-    out["F"] = number(flocking_loss(m, experiment.objective));
+    out["F"] = number_or_null(flocking_loss(m, experiment.objective));
   }
   int code = r.status == FlightStatus::ok ? 0 : 1;
   if (!csv_path.empty() && r.status == FlightStatus::ok) {
     try {
-      write_csv(csv_path, trace);
+      write_file_atomic(csv_path, trajectory_csv(trace));
       out["csv"] = csv_path;
     } catch (const std::exception& e) {
       std::cerr << "flock-sim: " << e.what() << "\n";

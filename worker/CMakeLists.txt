@@ -7,6 +7,7 @@ add_library(privflock_worker STATIC
   metrics.cpp
   physics_world.cpp
   simulator.cpp
+  trajectory_csv.cpp
 )
 target_include_directories(privflock_worker PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(privflock_worker PUBLIC privflock_common Bullet::Bullet)

@@ -1,7 +1,7 @@
 // The adversary as the run loop sees it: the discriminator network, its
 // optimiser, its training set (the windows of the K most recent qualifying
 // flights) and every random stream it uses, as one object whose whole state
-// serialises into a checkpoint. Built on discriminator_net.hpp, trainer.hpp
+// serialises into a checkpoint. Built on nn/discriminator_net.hpp, trainer.hpp
 // and windows.hpp.
 #pragma once
 
@@ -13,22 +13,9 @@
 
 #include "common/config.hpp"
 #include "common/flight.hpp"
+#include "coordinator/adversary/trainer.hpp"  // FlightScore, EpochStats
 
 namespace privflock {
-
-// How the adversary judged one flight's windows (evaluation mode).
-struct FlightJudgement {
-  double mean_cross_entropy = 0;  // over the flight's windows
-  double accuracy = 0;            // share of windows whose argmax is the leader
-  double confidence = 0;          // mean softmax probability of the true leader
-  int windows = 0;
-};
-
-struct EpochReport {
-  double loss = 0;      // mean training loss
-  double accuracy = 0;  // training accuracy
-  int windows = 0;      // training windows used
-};
 
 class Adversary {
  public:
@@ -47,13 +34,14 @@ class Adversary {
   // Windows of one flight (non-overlapping, centred), labelled with its leader.
   int window_count(const FlightResult& r) const;
 
-  // Scores a flight with the current network in evaluation mode.
-  FlightJudgement judge(const FlightResult& r);
+  // Scores a flight with the current network in evaluation mode; its P
+  // follows `objective` (γ).
+  FlightScore judge(const FlightResult& r, const ObjectiveConfig& objective);
 
   // Trains `epochs` epochs on the given flights' windows (pretraining).
   // Returns the last epoch's report; `on_epoch(epoch, report)` after each.
-  EpochReport train_on(const std::vector<const FlightResult*>& flights, int epochs,
-                       const std::function<void(int, const EpochReport&)>& on_epoch = {});
+  EpochStats train_on(const std::vector<const FlightResult*>& flights, int epochs,
+                      const std::function<void(int, const EpochStats&)>& on_epoch = {});
   // Accuracy of the current network on the given flights' windows.
   double accuracy_on(const std::vector<const FlightResult*>& flights);
 
@@ -62,7 +50,7 @@ class Adversary {
   void archive_flight(const FlightResult& r);
   int archived_flights() const;
   // One or more epochs (discriminator.epochs_per_generation) on the archive.
-  EpochReport train_generation();
+  EpochStats train_generation();
 
   // Everything: weights, BatchNorm statistics, momentum, archive, RNG states.
   std::string save_state() const;

@@ -21,14 +21,18 @@ TrainerOptions TrainerOptions::from_config(const DiscriminatorConfig& cfg) {
   return o;
 }
 
-nn::DiscriminatorShape discriminator_shape(const Experiment& e) {
+nn::DiscriminatorShape discriminator_shape(const DiscriminatorConfig& cfg, int robots) {
   nn::DiscriminatorShape s;
-  s.robots = e.flight.robots;
-  s.samples = e.discriminator.samples_per_window();
-  s.channels = e.discriminator.conv_channels;
-  s.hidden = e.discriminator.hidden;
-  s.dropout = e.discriminator.dropout;
+  s.robots = robots;
+  s.samples = cfg.samples_per_window();
+  s.channels = cfg.conv_channels;
+  s.hidden = cfg.hidden;
+  s.dropout = cfg.dropout;
   return s;
+}
+
+nn::DiscriminatorShape discriminator_shape(const Experiment& e) {
+  return discriminator_shape(e.discriminator, e.flight.robots);
 }
 
 namespace {

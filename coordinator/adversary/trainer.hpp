@@ -28,6 +28,7 @@ struct TrainerOptions {
 // The network shape an experiment implies: N from flight.robots, C from
 // samples_per_window(), channels/hidden/dropout from the discriminator section.
 nn::DiscriminatorShape discriminator_shape(const Experiment& e);
+nn::DiscriminatorShape discriminator_shape(const DiscriminatorConfig& cfg, int robots);
 
 struct EpochStats {
   double mean_loss = 0;  // mean over windows of the training-mode cross-entropy
@@ -45,6 +46,7 @@ struct WindowEvaluation {
   int count = 0;
 };
 
+// The adversary's verdict on one flight's windows (evaluation mode).
 struct FlightScore {
   double mean_cross_entropy = 0;  // over the flight's windows; log N if it has none
   double privacy_loss = 0;        // P = 1 / (mean CE + γ)

@@ -1,5 +1,6 @@
 # privflock_files: the coordinator's file formats (tensors, checkpoints, .npy).
 add_library(privflock_files STATIC
+  byte_io.cpp
   checkpoint_file.cpp
   npy.cpp
   tensor_file.cpp

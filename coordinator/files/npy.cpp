@@ -31,15 +31,14 @@ std::string encode(const std::vector<std::int64_t>& shape, const std::vector<V>&
   std::size_t total = prefix + dict.size() + 1;
   dict.append((64 - total % 64) % 64, ' ');
   dict += '\n';
-  std::string out(kMagic);
-  out += '\x01';
-  out += '\x00';
-  const auto hlen = static_cast<std::uint16_t>(dict.size());
-  out += static_cast<char>(hlen & 0xFF);
-  out += static_cast<char>(hlen >> 8);
-  out += dict;
-  out.append(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(V));
-  return out;
+  ByteWriter out;
+  out.raw(kMagic);
+  out.u8(1);  // format version 1.0
+  out.u8(0);
+  out.u16(static_cast<std::uint16_t>(dict.size()));
+  out.raw(dict);
+  out.raw(std::string_view(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(V)));
+  return out.take();
 }
 
 // Value of `key` in the header dict, as raw text up to the matching end.
@@ -100,21 +99,20 @@ NpyArray<V> decode(std::string_view bytes, const std::string& source, const char
                    const char* type_name) {
   if (bytes.size() < 10 || bytes.substr(0, 6) != kMagic)
     throw FileFormatError(source + ": not a .npy file (bad magic)");
-  const int major = static_cast<unsigned char>(bytes[6]);
-  std::size_t header_len, offset;
+  ByteReader r(bytes, source);
+  r.skip(kMagic.size(), ".npy magic");
+  const int major = r.u8(".npy format version");
+  r.u8(".npy format version");
+  std::size_t header_len = 0;
   if (major == 1) {
-    header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(bytes[9])) << 8);
-    offset = 10;
+    header_len = r.u16(".npy header length");
   } else if (major == 2 || major == 3) {
-    if (bytes.size() < 12) throw FileFormatError(source + ": truncated .npy header");
-    header_len = 0;
-    for (int k = 0; k < 4; ++k) header_len |= static_cast<std::size_t>(static_cast<unsigned char>(bytes[8 + k])) << (8 * k);
-    offset = 12;
+    header_len = r.u32(".npy header length");
   } else {
     throw FileFormatError(source + ": unsupported .npy format version " + std::to_string(major));
   }
-  if (bytes.size() < offset + header_len) throw FileFormatError(source + ": truncated .npy header");
-  const std::string header(bytes.substr(offset, header_len));
+  const std::string header(r.raw(header_len, ".npy header"));
+  const std::size_t offset = r.pos();
   const std::string descr = dict_value(header, "descr", source);
   const std::string fortran = dict_value(header, "fortran_order", source);
   const std::string shape_text = dict_value(header, "shape", source);
@@ -128,13 +126,13 @@ NpyArray<V> decode(std::string_view bytes, const std::string& source, const char
   a.shape = parse_shape(shape_text, source);
   std::uint64_t n = 1;
   for (auto d : a.shape) n *= static_cast<std::uint64_t>(d);
-  const std::size_t payload = bytes.size() - offset - header_len;
+  const std::size_t payload = r.left();
   if (payload != n * sizeof(V))
     throw FileFormatError(source + ": .npy payload is " + std::to_string(payload) + " bytes but shape " +
                           shape_string(a.shape) + " needs " + std::to_string(n * sizeof(V)) +
                           (payload < n * sizeof(V) ? " (truncated)" : " (trailing data)"));
   a.data.resize(n);
-  if (n) std::memcpy(a.data.data(), bytes.data() + offset + header_len, n * sizeof(V));
+  if (n) std::memcpy(a.data.data(), bytes.data() + offset, n * sizeof(V));
   return a;
 }
 

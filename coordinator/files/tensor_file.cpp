@@ -62,47 +62,6 @@ std::vector<V> tensor_values(const Tensor& t, DType want) {
   return out;
 }
 
-template <class V>
-void put(std::string& out, V v) {
-  char b[sizeof(V)];
-  std::memcpy(b, &v, sizeof(V));
-  out.append(b, sizeof(V));
-}
-
-// Bounds-checked little-endian reader over a byte range.
-class Reader {
- public:
-  Reader(std::string_view bytes, const std::string& source) : bytes_(bytes), source_(source) {}
-
-  template <class V>
-  V get(const char* what) {
-    need(sizeof(V), what);
-    V v;
-    std::memcpy(&v, bytes_.data() + pos_, sizeof(V));
-    pos_ += sizeof(V);
-    return v;
-  }
-  std::string_view take(std::size_t n, const std::string& what) {
-    need(n, what);
-    auto s = bytes_.substr(pos_, n);
-    pos_ += n;
-    return s;
-  }
-  std::size_t pos() const { return pos_; }
-  std::size_t left() const { return bytes_.size() - pos_; }
-
- private:
-  void need(std::size_t n, const std::string& what) const {
-    if (bytes_.size() - pos_ < n)
-      throw FileFormatError(source_ + ": truncated or corrupt: reading " + what + " at byte " +
-                            std::to_string(pos_) + " needs " + std::to_string(n) + " bytes, " +
-                            std::to_string(bytes_.size() - pos_) + " left");
-  }
-  std::string_view bytes_;
-  const std::string& source_;
-  std::size_t pos_ = 0;
-};
-
 std::string printable_magic(std::string_view m) {
   std::string s;
   for (unsigned char c : m) {
@@ -154,28 +113,27 @@ std::uint32_t crc32(std::string_view bytes, std::uint32_t crc) {
 }
 
 std::string encode_tensor_file(const TensorFile& file) {
-  std::string out;
-  out.append(file.magic.data(), 8);
-  put<std::uint32_t>(out, file.version);
-  put<std::uint32_t>(out, static_cast<std::uint32_t>(file.header.size()));
-  for (auto v : file.header) put<std::int64_t>(out, v);
-  put<std::uint32_t>(out, static_cast<std::uint32_t>(file.tensors.size()));
+  ByteWriter w;
+  w.raw(std::string_view(file.magic.data(), 8));
+  w.u32(file.version);
+  w.u32(static_cast<std::uint32_t>(file.header.size()));
+  for (auto v : file.header) w.i64(v);
+  w.u32(static_cast<std::uint32_t>(file.tensors.size()));
   for (const auto& t : file.tensors) {
     if (t.name.empty() || t.name.size() > 255)
       throw FileFormatError("tensor name must be 1..255 bytes, got '" + t.name + "'");
     if (t.shape.size() > 8) throw FileFormatError("tensor '" + t.name + "' has rank > 8");
     if (static_cast<std::size_t>(t.elements()) * dtype_size(t.dtype) != t.bytes.size())
       throw FileFormatError("tensor '" + t.name + "' payload does not match its shape");
-    put<std::uint16_t>(out, static_cast<std::uint16_t>(t.name.size()));
-    out += t.name;
-    put<std::uint8_t>(out, static_cast<std::uint8_t>(t.dtype));
-    put<std::uint8_t>(out, static_cast<std::uint8_t>(t.shape.size()));
-    for (auto d : t.shape) put<std::int64_t>(out, d);
-    put<std::uint64_t>(out, static_cast<std::uint64_t>(t.bytes.size()));
-    out += t.bytes;
+    w.u16(static_cast<std::uint16_t>(t.name.size()));
+    w.raw(t.name);
+    w.u8(static_cast<std::uint8_t>(t.dtype));
+    w.u8(static_cast<std::uint8_t>(t.shape.size()));
+    for (auto d : t.shape) w.i64(d);
+    w.sized(t.bytes);
   }
-  put<std::uint32_t>(out, crc32(out));
-  return out;
+  w.u32(crc32(w.bytes()));
+  return w.take();
 }
 
 TensorFile decode_tensor_file(std::string_view bytes, const std::array<char, 8>& expected_magic,
@@ -189,31 +147,31 @@ TensorFile decode_tensor_file(std::string_view bytes, const std::array<char, 8>&
     throw FileFormatError(source + ": truncated: " + std::to_string(bytes.size()) + " bytes");
   // The CRC is the last 4 bytes; the body is everything before it.
   const std::string_view body = bytes.substr(0, bytes.size() - 4);
-  Reader r(body, source);
+  ByteReader r(body, source);
   TensorFile f;
   std::memcpy(f.magic.data(), bytes.data(), 8);
-  r.take(8, "magic");
-  f.version = r.get<std::uint32_t>("version");
-  const auto m = r.get<std::uint32_t>("header count");
+  r.skip(8, "magic");
+  f.version = r.u32("version");
+  const auto m = r.u32("header count");
   if (m > 1024) throw FileFormatError(source + ": corrupt: header count " + std::to_string(m));
-  for (std::uint32_t i = 0; i < m; ++i) f.header.push_back(r.get<std::int64_t>("header value"));
-  const auto count = r.get<std::uint32_t>("tensor count");
+  for (std::uint32_t i = 0; i < m; ++i) f.header.push_back(r.i64("header value"));
+  const auto count = r.u32("tensor count");
   if (count > 100000) throw FileFormatError(source + ": corrupt: tensor count " + std::to_string(count));
   for (std::uint32_t i = 0; i < count; ++i) {
     Tensor t;
-    const auto len = r.get<std::uint16_t>("tensor name length");
+    const auto len = r.u16("tensor name length");
     if (len == 0 || len > 255)
       throw FileFormatError(source + ": corrupt: tensor name length " + std::to_string(len));
-    t.name = std::string(r.take(len, "tensor name"));
-    const auto dt = r.get<std::uint8_t>("dtype");
+    t.name = std::string(r.raw(len, "tensor name"));
+    const auto dt = r.u8("dtype");
     if (dt < 1 || dt > 3)
       throw FileFormatError(source + ": corrupt: tensor '" + t.name + "' has dtype code " + std::to_string(dt));
     t.dtype = static_cast<DType>(dt);
-    const auto rank = r.get<std::uint8_t>("rank");
+    const auto rank = r.u8("rank");
     if (rank > 8) throw FileFormatError(source + ": corrupt: tensor '" + t.name + "' has rank " + std::to_string(rank));
     std::uint64_t elements = 1;
     for (int k = 0; k < rank; ++k) {
-      const auto d = r.get<std::int64_t>("dimension");
+      const auto d = r.i64("dimension");
       if (d < 0 || d > (std::int64_t{1} << 40))
         throw FileFormatError(source + ": corrupt: tensor '" + t.name + "' has dimension " + std::to_string(d));
       t.shape.push_back(d);
@@ -221,11 +179,11 @@ TensorFile decode_tensor_file(std::string_view bytes, const std::array<char, 8>&
       if (elements > (std::uint64_t{1} << 40))
         throw FileFormatError(source + ": corrupt: tensor '" + t.name + "' is too large");
     }
-    const auto size = r.get<std::uint64_t>("payload size");
+    const auto size = r.u64("payload size");
     if (size != elements * dtype_size(t.dtype))
       throw FileFormatError(source + ": corrupt: tensor '" + t.name + "' " + shape_string(t.shape) + " " +
                             to_string(t.dtype) + " declares " + std::to_string(size) + " payload bytes");
-    t.bytes = std::string(r.take(size, "payload of tensor '" + t.name + "'"));
+    t.bytes = std::string(r.raw(size, "payload of tensor '" + t.name + "'"));
     f.tensors.push_back(std::move(t));
   }
   if (r.left() != 0)

@@ -29,14 +29,9 @@
 #include <string_view>
 #include <vector>
 
-namespace privflock {
+#include "coordinator/files/byte_io.hpp"  // FileFormatError
 
-// Any malformed, truncated, corrupt or mismatched data file (weights, optimiser
-// state, training set, .npy). what() names the file and what was wrong.
-class FileFormatError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace privflock {
 
 enum class DType : std::uint8_t { f32 = 1, i32 = 2, i64 = 3 };
 

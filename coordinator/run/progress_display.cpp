@@ -42,8 +42,9 @@ void ProgressDisplay::update(const ProgressSnapshot& s) {
   const int filled = static_cast<int>(frac * kWidth);
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.append(static_cast<std::size_t>(kWidth - filled), '.');
-  std::string where = s.phase == "gen" ? "gen " + std::to_string(s.generation) + "/" + std::to_string(s.generations_total)
-                                       : s.phase;
+  const bool gen = s.phase == RunPhase::initial || s.phase == RunPhase::evolve;
+  const std::string where = gen ? "gen " + std::to_string(s.generation) + "/" + std::to_string(s.generations_total)
+                                : s.phase == RunPhase::finished ? "done" : to_string(s.phase);
   std::fprintf(stderr, "\r\033[K%s [%s] %zu/%zu  flights %llu/%llu  F %s  Y %s  acc %s  ETA %s", where.c_str(),
                bar.c_str(), s.batch_done, s.batch_total, static_cast<unsigned long long>(s.flights_done),
                static_cast<unsigned long long>(s.flights_total), num(s.best_flocking).c_str(),

@@ -7,21 +7,9 @@
 #include <cstdio>
 #include <string>
 
-namespace privflock {
+#include "coordinator/run/run_status.hpp"
 
-struct ProgressSnapshot {
-  std::string phase;              // "pretrain", "gen", "done"
-  int generation = 0;             // current generation (1-based), 0 in pretraining
-  int generations_total = 0;
-  std::size_t batch_done = 0;     // flights finished in this batch
-  std::size_t batch_total = 0;
-  std::uint64_t flights_done = 0; // whole run so far
-  std::uint64_t flights_total = 0;
-  double best_flocking = 0;       // best F so far (NaN: none yet)
-  double best_genetic = 0;        // best Υ so far (NaN: none yet)
-  double accuracy = 0;            // discriminator accuracy (NaN: unknown)
-  double eta_s = -1;              // < 0 unknown
-};
+namespace privflock {
 
 // Not thread-safe: the run loop's thread (or a progress callback it
 // serialises) calls it.

@@ -1,7 +1,11 @@
-// The co-optimisation (DESIGN.md "One generation, as data"): pretraining, the
-// initial population, then generations of offspring → flights → scores →
+// The co-optimisation (docs/design.md "One generation, as data"): pretraining,
+// the initial population, then generations of offspring → flights → scores →
 // reinsertion → one discriminator epoch → record → checkpoint; finally the
-// champions are re-simulated at full rate and summary.json is written.
+// champions are re-simulated at full rate and summary.json is written. The
+// loop only sequences these phases: tasks come from flight_tasks.hpp, scores
+// from flight_scoring.hpp, survivors and champions live in
+// population_book.hpp, records take their shape in run_records.hpp and
+// checkpoints in run_checkpoint.hpp.
 //
 // Determinism: everything random derives from the experiment's seed, flights
 // are pure functions of their specs, and results are consumed in task order
@@ -16,29 +20,19 @@
 #include <nlohmann/json.hpp>
 
 #include "common/config.hpp"
-#include "coordinator/files/checkpoint_file.hpp"
 #include "coordinator/cluster/evaluator.hpp"
+#include "coordinator/files/checkpoint_file.hpp"
 #include "coordinator/run/progress_display.hpp"
 #include "coordinator/run/run_directory.hpp"
+#include "coordinator/run/run_status.hpp"
 
 namespace privflock {
 
-// A compact view of the run's state for progress publishers (the terminal bar
-// and the DDS run-progress topic).
-struct RunStatus {
-  ProgressSnapshot snapshot;
-  double best_privacy = 0;          // P of the best-Υ individual
-  double discriminator_loss = 0;
-  double flights_per_s = 0;
-  std::uint64_t flights_failed = 0;
-  std::vector<double> best_flocking_history;  // per finished generation
-  std::vector<double> best_genetic_history;
-};
-
 class RunLoop {
  public:
-  // Called after every flight and every generation (on the run loop's thread
-  // or serialised from the evaluator's progress callback).
+  // Called after every flight and every generation, and once with phase
+  // finished at the end (on the run loop's thread or serialised from the
+  // evaluator's progress callback).
   using StatusListener = std::function<void(const RunStatus&)>;
 
   // `experiment` is validated; `dir` is open. The evaluator and display must
@@ -56,9 +50,6 @@ class RunLoop {
   // summary.json's content. Throws EvaluationStopped when stopped; the last
   // checkpoint on disk is then the last completed generation.
   nlohmann::json run();
-
-  // Identity of an experiment for checkpoints: FNV-1a of its resolved JSON.
-  static std::string experiment_hash(const Experiment& e);
 
  private:
   struct State;

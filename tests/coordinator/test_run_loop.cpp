@@ -113,7 +113,7 @@ TEST(RunLoop, StopLeavesCheckpoint) {
   RunLoop loop(e, rd, ev, display);
   int generations_seen = 0;
   loop.add_status_listener([&](const RunStatus& s) {
-    if (s.snapshot.phase == "gen" && s.snapshot.generation == 2 && s.snapshot.batch_done == 1) ev.request_stop();
+    if (s.snapshot.phase == RunPhase::evolve && s.snapshot.generation == 2 && s.snapshot.batch_done == 1) ev.request_stop();
     generations_seen = s.snapshot.generation;
   });
   EXPECT_THROW(loop.run(), EvaluationStopped);

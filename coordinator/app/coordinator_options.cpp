@@ -1,0 +1,61 @@
+#include "coordinator/app/coordinator_options.hpp"
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+namespace privflock {
+
+std::optional<int> parse_coordinator_options(int argc, char** argv, CoordinatorOptions& o) {
+  CLI::App app{
+      "flock-coordinator: co-optimises flocking controllers against a leader-identifying discriminator.\n"
+      "Runs pretraining, then the genetic algorithm's generations, writing everything to a run directory\n"
+      "(experiment.json, flights.jsonl, generations.jsonl, pretrain.json, discriminator.bin, checkpoint/,\n"
+      "champions/*.csv, summary.json). A run killed at any point continues with --resume."};
+  app.add_option("experiment", o.experiment_path, "Experiment file (JSON; see docs/experiment-file.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--out", o.out_dir, "Run directory to create (default: runs/NAME-YYYYmmdd-HHMMSS)");
+  app.add_option("--resume", o.resume_dir,
+                 "Continue the run in this directory from its last checkpoint (same experiment file)")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--local-threads", o.local_threads,
+                 "Flights run in-process on this many threads (default: one per core)")
+      ->check(CLI::Range(0, 4096));
+  app.add_flag(
+      "--workers", o.use_workers,
+      "Run flights on the flock-worker pool of the DDS domain (waits, saying so, while no worker is there)");
+  app.add_option("--spawn-workers", o.spawn_workers,
+                 "Start N local flock-worker processes (loopback-only transports unless --profile) and run on "
+                 "them over DDS; they are stopped at the end. Implies --workers")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--min-workers", o.min_workers,
+                 "With --workers: start only once this many workers are ready (default 1; workers may still "
+                 "join and leave afterwards)")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--worker-slots", o.worker_slots, "Slots (threads) of each spawned worker (default 1)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--domain", o.domain, "DDS domain (default: FLOCK_DOMAIN, else the experiment's cluster.domain, 73)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--profile", o.profile,
+                 "Fast DDS XML profiles file (default: the experiment's cluster.profile, else "
+                 "FASTRTPS_DEFAULT_PROFILES_FILE, else loopback-only transports)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--worker-exe", o.worker_exe,
+                 "flock-worker executable for --spawn-workers (default: next to this one)");
+  app.add_option("--log-level", o.log_level, "Log level: trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.get_formatter()->column_width(28);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (!o.out_dir.empty() && !o.resume_dir.empty()) {
+    std::cerr << "flock-coordinator: give either --out (a new run) or --resume (an existing one), not both\n";
+    return 2;
+  }
+  return std::nullopt;
+}
+
+}  // namespace privflock

@@ -1,0 +1,78 @@
+#include "coordinator/app/flight_pool.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include <spdlog/spdlog.h>
+
+#include "coordinator/cluster/local_evaluator.hpp"
+#include "worker/simulator.hpp"
+
+namespace privflock {
+
+namespace {
+
+// Observation samples an ok result must carry (-1: the spec is invalid, and
+// the worker reports it as an error result).
+int expected_samples(const FlightSpec& spec) {
+  try {
+    return make_schedule(spec).observation_samples;
+  } catch (const ConfigError&) {
+    return -1;
+  }
+}
+
+SpawnSettings spawn_settings(const CoordinatorOptions& o, const Experiment& exp, const dds::ParticipantSettings& ps,
+                             const std::string& dir) {
+  SpawnSettings ss;
+  ss.executable = o.worker_exe.empty() ? find_worker_executable() : o.worker_exe;
+  ss.count = o.spawn_workers;
+  ss.slots = o.worker_slots;
+  ss.domain = ps.domain;
+  ss.profile = ps.profile;
+  ss.lease_s = exp.cluster.lease_s;
+  ss.name_prefix = "local-" + std::to_string(::getpid());
+  ss.log_dir = dir + "/workers";
+  return ss;
+}
+
+}  // namespace
+
+FlightPool make_flight_pool(const CoordinatorOptions& o, const Experiment& exp, const std::string& dir,
+                            const std::string& run_id) {
+  FlightPool pool;
+  if (!o.dds()) {
+    pool.evaluator = std::make_unique<LocalEvaluator>(o.local_threads);
+    return pool;
+  }
+  dds::ParticipantSettings ps;
+  ps.domain = dds::resolve_domain(o.domain, exp.cluster.domain);
+  ps.profile = o.profile.empty() ? exp.cluster.profile : o.profile;
+  ps.lease_s = exp.cluster.lease_s;
+  ps.name = "flock-coordinator " + run_id;
+  if (o.spawn_workers > 0) pool.spawner = std::make_unique<WorkerSpawner>(spawn_settings(o, exp, ps, dir));
+  auto dds = std::make_unique<DdsEvaluator>(ps, run_id, exp.cluster, expected_samples);
+  pool.dds = dds.get();
+  pool.publisher = std::make_unique<ProgressPublisher>(dds->participant(), run_id);
+  // Every endpoint exists now: announce (dds::Participant starts disabled).
+  dds->participant().enable();
+  pool.evaluator = std::move(dds);
+  spdlog::info("run id {} on DDS domain {}", run_id, ps.domain);
+  return pool;
+}
+
+bool wait_for_workers(FlightPool& pool, const CoordinatorOptions& o, const SignalStopper& stopper) {
+  if (!pool.dds) return true;
+  const int want = pool.spawner ? std::max(o.spawn_workers, o.min_workers) : o.min_workers;
+  if (want <= 1 && !pool.spawner) return true;
+  // Spawned workers are ours: give them 30 s. Otherwise wait as long as it takes (Ctrl-C stops).
+  const auto limit = pool.spawner ? std::chrono::duration<double>(30) : std::chrono::duration<double>(1e9);
+  if (pool.dds->wait_for_workers(limit, want)) return true;
+  if (stopper.stopping()) return false;
+  spdlog::warn("only {} of {} workers ready after 30 s; starting anyway", pool.dds->ready_workers(), want);
+  return true;
+}
+
+}  // namespace privflock
