@@ -10,7 +10,7 @@
 #include "coordinator/files/npy.hpp"
 #include "coordinator/adversary/trainer.hpp"
 #include "coordinator/adversary/weights_file.hpp"
-#include "disc_test_util.hpp"
+#include "tests/coordinator/disc_test_util.hpp"
 
 namespace privflock {
 namespace {

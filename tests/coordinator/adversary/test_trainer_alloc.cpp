@@ -7,7 +7,7 @@
 #include <cstdlib>
 
 #include "coordinator/adversary/trainer.hpp"
-#include "disc_test_util.hpp"
+#include "tests/coordinator/disc_test_util.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);

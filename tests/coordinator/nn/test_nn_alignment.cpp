@@ -18,7 +18,7 @@
 
 #include "coordinator/nn/discriminator_net.hpp"
 #include "coordinator/adversary/trainer.hpp"
-#include "disc_test_util.hpp"
+#include "tests/coordinator/disc_test_util.hpp"
 
 namespace {
 // Bytes past a 64-byte boundary at which the next operator new block starts;

@@ -1,0 +1,120 @@
+// The weights and optimiser-state files: round trips and clear errors for bad files.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "coordinator/adversary/trainer.hpp"
+#include "coordinator/adversary/weights_file.hpp"
+#include "coordinator/adversary/windows.hpp"
+#include "tests/coordinator/disc_test_util.hpp"
+
+namespace privflock {
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const FileFormatError& e) {
+    return e.what();
+  }
+  return "(no FileFormatError)";
+}
+
+nn::DiscriminatorNet<float> trained_net() {
+  Discriminator d(nn::DiscriminatorShape{}, TrainerOptions{}, 17);
+  Rng data(3);
+  std::vector<float> x;
+  std::vector<std::int32_t> y;
+  test::synthetic_windows(70, 9, 11, data, x, y);
+  d.train_epoch(x, y);
+  return std::move(d.network());
+}
+
+// Weights file: write → read gives identical parameters, BN running stats and counter.
+TEST(WeightsFileTest, RoundTripIsExact) {
+  test::TempDir dir("weights_roundtrip");
+  const auto net = trained_net();
+  save_weights(net, dir.file("w.bin"));
+  const auto back = load_weights(dir.file("w.bin"));
+  EXPECT_TRUE(back.shape() == net.shape());
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(back.parameters()[i]->value, net.parameters()[i]->value);
+  EXPECT_EQ(back.batchnorm().running_mean(), net.batchnorm().running_mean());
+  EXPECT_EQ(back.batchnorm().running_var(), net.batchnorm().running_var());
+  EXPECT_EQ(back.batchnorm().num_batches_tracked(), 2);
+  EXPECT_EQ(encode_weights(back), encode_weights(net));
+}
+
+// Weights file errors: truncation, corruption, wrong magic, version, and shape
+// mismatch (naming both shapes) are FileFormatErrors with a message; the target is untouched.
+TEST(WeightsFileTest, BadFilesGiveClearErrors) {
+  const auto net = trained_net();
+  const std::string good = encode_weights(net);
+  for (std::size_t cut : {std::size_t{0}, std::size_t{5}, std::size_t{20}, std::size_t{100}, good.size() / 2,
+                          good.size() - 1}) {
+    const auto msg = error_of([&] { decode_weights(std::string_view(good).substr(0, cut), "w.bin"); });
+    EXPECT_NE(msg.find("w.bin"), std::string::npos) << cut << ": " << msg;
+    EXPECT_TRUE(msg.find("truncated") != std::string::npos || msg.find("not a") != std::string::npos ||
+                msg.find("corrupt") != std::string::npos)
+        << cut << ": " << msg;
+  }
+  std::string flipped = good;
+  flipped[good.size() - 100] ^= 1;
+  EXPECT_NE(error_of([&] { decode_weights(flipped, "w.bin"); }).find("CRC mismatch"), std::string::npos);
+  std::string magic = good;
+  magic[0] = 'X';
+  EXPECT_NE(error_of([&] { decode_weights(magic, "w.bin"); }).find("not a 'PFLKDISC' file"), std::string::npos);
+  std::string version = good;
+  version[8] = 9;
+  std::uint32_t crc = crc32(std::string_view(version).substr(0, version.size() - 4));
+  std::memcpy(version.data() + version.size() - 4, &crc, 4);
+  EXPECT_NE(error_of([&] { decode_weights(version, "w.bin"); }).find("version 9"), std::string::npos);
+
+  nn::DiscriminatorShape other;
+  other.robots = 5;
+  nn::DiscriminatorNet<float> target(other);
+  const auto before = target.parameters()[0]->value;
+  const auto msg = error_of([&] { decode_weights_into(target, good, "w.bin"); });
+  EXPECT_NE(msg.find("N=9 C=11 channels=16 hidden=512"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("N=5 C=11 channels=16 hidden=512"), std::string::npos) << msg;
+  EXPECT_EQ(target.parameters()[0]->value, before);
+  EXPECT_NE(error_of([] { load_weights("/nonexistent/w.bin"); }).find("cannot open"), std::string::npos);
+}
+
+// A tensor whose shape disagrees with the header names both shapes.
+TEST(WeightsFileTest, TensorShapeMismatchNamesBothShapes) {
+  const auto net = trained_net();
+  TensorFile f = decode_tensor_file(encode_weights(net), {'P', 'F', 'L', 'K', 'D', 'I', 'S', 'C'}, "m");
+  for (auto& t : f.tensors)
+    if (t.name == "fc2.bias") {
+      t.shape = {3, 3};
+    }
+  const auto msg = error_of([&] { decode_weights(encode_tensor_file(f), "w.bin"); });
+  EXPECT_NE(msg.find("'fc2.bias' has shape [3, 3] in the file but the network expects [9]"), std::string::npos)
+      << msg;
+}
+
+// Optimiser state: momentum buffers and step count round-trip; training continues identically.
+TEST(OptimizerStateTest, RoundTripContinuesIdentically) {
+  Rng data(4);
+  std::vector<float> x;
+  std::vector<std::int32_t> y;
+  test::synthetic_windows(100, 9, 11, data, x, y);
+  TrainerOptions opt;
+  opt.shuffle = false;
+  opt.dropout = false;
+  Discriminator a(nn::DiscriminatorShape{}, opt, 2);
+  a.train_epoch(x, y);
+  const std::string w = encode_weights(a.network()), m = encode_optimizer_state(a.optimizer(), a.network());
+  Discriminator b(decode_weights(w, "w"), opt, 2);
+  decode_optimizer_state(b.optimizer(), b.network(), m, "m");
+  EXPECT_EQ(b.optimizer().steps(), a.optimizer().steps());
+  a.train_epoch(x, y);
+  b.train_epoch(x, y);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(a.network().parameters()[i]->value, b.network().parameters()[i]->value);
+  Discriminator c(nn::DiscriminatorShape{.robots = 5}, opt, 2);
+  EXPECT_NE(error_of([&] { decode_optimizer_state(c.optimizer(), c.network(), m, "m"); }).find("does not match"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace privflock
