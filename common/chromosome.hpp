@@ -1,4 +1,4 @@
-// The 16-gene chromosome (DESIGN.md "Chromosome"): names, bounds, the
+// The 16-gene chromosome (docs/design.md "The chromosome"): names, bounds, the
 // hand-tuned controller, and validation of gene vectors from users or the wire.
 #pragma once
 

@@ -27,7 +27,7 @@ namespace privflock::dds {
 namespace {
 
 void unlimited_limits(fdds::ResourceLimitsQosPolicy& limits) {
-  // 0 = unlimited in 2.9.1 for all three (FASTDDS.md "Keys, history, resource limits").
+  // 0 = unlimited in 2.9.1 for all three (docs/design.md "DDS").
   limits.max_instances = 0;
   limits.max_samples = 0;
   limits.max_samples_per_instance = 0;

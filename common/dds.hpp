@@ -1,16 +1,15 @@
-// DDS helpers shared by every process (DESIGN.md "DDS"): topic names, the QoS
+// DDS helpers shared by every process (docs/design.md "DDS"): topic names, the QoS
 // of each topic, and a participant built from the cluster settings.
 //
-// QoS decisions (FASTDDS.md has the traps behind them):
+// QoS decisions (docs/design.md "DDS" says why):
 // - Resource limits: every topic sets max_instances, max_samples and
 //   max_samples_per_instance to 0 ("unlimited" in 2.9.1; the defaults allow only
 //   10 instances, and LENGTH_UNLIMITED breaks keyed writes); histories are
 //   bounded by KEEP_LAST depths instead.
 // - tasks and results: unkeyed, RELIABLE, VOLATILE, KEEP_LAST. An unkeyed
 //   KEEP_LAST history is bounded by its depth whatever happens, so a long run
-//   cannot grow writer memory. (Keyed per-task instances were tried first:
-//   write + unregister_instance still left every 26 KB result in the worker's
-//   writer history in 2.9.1 — 1 GB after 60,000 results in bench_dds.) Depths
+//   cannot grow writer memory (keyed per-task instances leak in 2.9.1; see
+//   docs/design.md "DDS"). Depths
 //   are far above what is ever unacknowledged at once (the dispatcher keeps at
 //   most the advertised free slots in flight); a sample evicted unacknowledged
 //   would only cost a deadline re-dispatch. (run_id, task_id, attempt) in the

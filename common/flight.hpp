@@ -1,5 +1,5 @@
 // A flight spec (what a worker simulates) and a flight result (what it returns).
-// A result is a pure function of its spec (DESIGN.md "Determinism contract").
+// A result is a pure function of its spec (docs/design.md "Determinism").
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// The objective (DESIGN.md "Objective"): the metric vector m, the flocking
+// The objective (docs/design.md "Objective"): the metric vector m, the flocking
 // loss F = b·m, the privacy loss P and the genetic loss Υ.
 #pragma once
 

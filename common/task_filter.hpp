@@ -1,5 +1,5 @@
 // The content filter that gives each worker only the tasks assigned to it
-// (DESIGN.md "DDS": assignments addressed to one worker).
+// (docs/design.md "DDS": assignments addressed to one worker).
 //
 // Why not the built-in SQL filter ("worker_id = %0"): in Fast DDS 2.9.1 it
 // turns every sample into DynamicData and throws and catches exceptions while

@@ -1,5 +1,5 @@
 // flock-monitor: watches the runs and the worker pool of a DDS domain
-// (DESIGN.md "DDS"; docs/flock-monitor.md). Three modes:
+// (docs/design.md "DDS"; docs/flock-monitor.md). Three modes:
 //   (default)      live dashboard on the terminal, redrawn about twice a second;
 //   --once [--json] waits until discovery settles, prints one snapshot, exits;
 //   --follow [--json] one line per event (run appeared / phase / generation,

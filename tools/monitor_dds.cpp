@@ -79,7 +79,7 @@ void DdsFeed::on_data_available(fdds::DataReader* reader) {
       if (is_workers) state_.on_worker_disposed(key->second, now);
       else state_.on_run_disposed(key->second, now);
     } else if (info.instance_state == fdds::NOT_ALIVE_NO_WRITERS_INSTANCE_STATE) {
-      // Rare in 2.9.1 (FASTDDS.md "Liveliness"): treat as the instance's writer gone.
+      // Rare in 2.9.1 (no sample arrives when a writer is lost): treat as the instance's writer gone.
       if (is_workers) {
         auto it = state_.workers().find(key->second);
         if (it != state_.workers().end()) state_.on_writer_gone(it->second.writer, "no writers left", now);

@@ -1,4 +1,4 @@
-// flock-worker: a headless flight simulator on the DDS domain (DESIGN.md "DDS").
+// flock-worker: a headless flight simulator on the DDS domain (docs/design.md "DDS").
 //
 // It advertises free slots on "privflock/workers" (TRANSIENT_LOCAL; on every
 // change and as a heartbeat every lease/3), reads the tasks addressed to it

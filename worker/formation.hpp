@@ -1,4 +1,4 @@
-// The initial formation (DESIGN.md "Initial formation") and the leader choice.
+// The initial formation (docs/design.md "Flight model") and the leader choice.
 #pragma once
 
 #include <vector>

@@ -1,4 +1,4 @@
-// Flocking statistics (DESIGN.md "Objective"), computed as the reference's
+// Flocking statistics (docs/design.md "Objective"), computed as the reference's
 // get_metrics does, from state samples taken at flight.sample_hz after the
 // settling cut-off.
 //

@@ -1,6 +1,6 @@
 // The Bullet world of one flight: a static ground plane (z = 0), gravity
 // -9.81 m/s² along z, and one sphere rigid body per robot. Deterministic set-up
-// (DESIGN.md "Bullet determinism"): a fresh world per flight, deactivation
+// (docs/design.md "Determinism"): a fresh world per flight, deactivation
 // disabled, deterministic overlapping pairs, fixed steps, single thread.
 //
 // Robots do not rotate (angular factor 0): they are point masses with a

@@ -1,4 +1,4 @@
-// The velocity-tracking quadcopter stand-in (DESIGN.md "Flight model"): the
+// The velocity-tracking quadcopter stand-in (docs/design.md "Flight model"): the
 // force that makes a robot follow a commanded velocity.
 #pragma once
 

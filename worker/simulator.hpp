@@ -1,4 +1,4 @@
-// One flight, simulated: the worker's unit of work (DESIGN.md "Flight model").
+// One flight, simulated: the worker's unit of work (docs/design.md "Flight model").
 //
 // Timeline (all times from the start of the flight, in whole physics steps of
 // 1 / physics_hz; durations are rounded to the nearest step):

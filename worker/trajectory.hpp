@@ -1,4 +1,4 @@
-// The leader's reference trajectories (DESIGN.md "Trajectories") and the
+// The leader's reference trajectories (docs/design.md "Flight model") and the
 // look-ahead tracker the leader controller follows them with.
 //
 // Trajectories live in a frame anchored at the leader's position when

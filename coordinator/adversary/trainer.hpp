@@ -1,6 +1,6 @@
 // The adversary: the discriminator network with its optimiser and random
-// stream, trained on windows and asked to name the leader (DESIGN.md
-// "Discriminator", "One generation" steps 4–5).
+// stream, trained on windows and asked to name the leader (docs/design.md
+// "The adversary", "One generation, as data" steps 4 and 6).
 #pragma once
 
 #include <cstdint>
@@ -74,7 +74,7 @@ class Discriminator {
   void logits(std::span<const float> windows, std::vector<float>& out);
   // Eval-mode probabilities and losses against `labels`.
   WindowEvaluation evaluate(std::span<const float> windows, std::span<const std::int32_t> labels);
-  // A flight's P (DESIGN.md "Objective") from its windows.
+  // A flight's P (docs/design.md "Objective") from its windows.
   FlightScore score_flight(const WindowSet& flight_windows, const ObjectiveConfig& objective);
 
   nn::DiscriminatorNet<float>& network() { return net_; }

@@ -39,7 +39,7 @@ struct WindowSet {
 WindowSet make_windows(const FlightResult& flight, int samples_per_window);
 
 // The windows of the K most recent qualifying flights (flocking loss
-// F ≤ threshold; DESIGN.md step 5). Flights are added oldest first.
+// F ≤ threshold; docs/design.md "One generation, as data", step 6). Flights are added oldest first.
 class TrainingSet {
  public:
   // robots N, samples C, max_flights K >= 1, f_threshold: the F bound.

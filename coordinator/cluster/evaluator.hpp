@@ -1,4 +1,4 @@
-// The evaluator seam (DESIGN.md; pagmo's `bfe`): a batch of flight specs in,
+// The evaluator seam (docs/design.md "Where flights run"; pagmo's `bfe`): a batch of flight specs in,
 // their results out. The run loop never knows whether flights run on local
 // threads (LocalEvaluator) or on a DDS worker pool (DdsEvaluator); because a
 // result is a pure function of its spec, both give identical outputs.

@@ -1,4 +1,4 @@
-// The reference discriminator network (DESIGN.md "Discriminator"), for any
+// The reference discriminator network (docs/design.md "The adversary"), for any
 // robot count N and window length C:
 //
 //   input (B × C × N × 3)

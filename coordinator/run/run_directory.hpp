@@ -1,4 +1,4 @@
-// The run directory (DESIGN.md "Run directory"):
+// The run directory (docs/design.md "The run directory and checkpoints"):
 //   experiment.json     resolved experiment, every key
 //   flights.jsonl       one line per flight (appended, synced)
 //   generations.jsonl   one line per generation; deterministic content only
