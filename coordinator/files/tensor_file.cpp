@@ -1,10 +1,11 @@
 #include "coordinator/files/tensor_file.hpp"
 
+#include "common/atomic_file.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -209,17 +210,11 @@ std::string read_file_bytes(const std::string& path) {
 }
 
 void write_file_bytes(const std::string& path, std::string_view bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FileFormatError(tmp + ": cannot open for writing");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) throw FileFormatError(tmp + ": write error");
+  try {
+    write_file_atomic(path, bytes);
+  } catch (const std::runtime_error& e) {
+    throw FileFormatError(e.what());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw FileFormatError(path + ": cannot rename from " + tmp + ": " + ec.message());
 }
 
 }  // namespace privflock

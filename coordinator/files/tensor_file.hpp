@@ -79,8 +79,8 @@ TensorFile decode_tensor_file(std::string_view bytes, const std::array<char, 8>&
 std::uint32_t crc32(std::string_view bytes, std::uint32_t crc = 0);
 
 // Whole-file I/O. read_file_bytes throws FileFormatError if the file can't be
-// read; write_file_bytes writes `path`.tmp then renames it over `path`, and
-// throws FileFormatError on any I/O error.
+// read; write_file_bytes is write_file_atomic (common/atomic_file.hpp: a new
+// path or a regular file only) throwing FileFormatError on any failure.
 std::string read_file_bytes(const std::string& path);
 void write_file_bytes(const std::string& path, std::string_view bytes);
 

@@ -39,6 +39,16 @@ EpochStats epoch_from(const json& j) {
   return e;
 }
 
+json mark_json(const AppendLog::Mark& m) { return {{"size", m.size}, {"digest", hex64(m.digest)}}; }
+
+AppendLog::Mark mark_from(const json& j, const std::string& what) {
+  AppendLog::Mark m;
+  m.size = j.at("size").get<std::int64_t>();
+  m.digest = hex64_from(j.at("digest"), what + ".digest");
+  if (m.size < 0) throw CodecError(what + ".size must be >= 0");
+  return m;
+}
+
 const std::string& blob(const CheckpointFile& c, const char* name) {
   auto it = c.blobs.find(name);
   if (it == c.blobs.end()) throw std::runtime_error(std::string("checkpoint lacks its \"") + name + "\" part");
@@ -94,7 +104,9 @@ std::string encode_run_checkpoint(const Experiment& e, const RunCheckpointParts&
              {"best_flocking_history", exact_reals(s.best_flocking_history)},
              {"best_genetic_history", exact_reals(s.best_genetic_history)},
              {"last_epoch", epoch_json(s.last_epoch)},
-             {"offsets", {{"flights", logs.flights}, {"generations", logs.generations}, {"timings", logs.timings}}},
+             {"logs", {{"flights", mark_json(logs.flights)},
+                       {"generations", mark_json(logs.generations)},
+                       {"timings", mark_json(logs.timings)}}},
              {"flight_wall_sum_s", exact_real(s.flight_wall_sum_s)},
              {"run_wall_s", exact_real(run_wall_s)}};
   c.blobs["adversary"] = p.adversary.save_state();
@@ -121,11 +133,13 @@ void restore_run_checkpoint(const CheckpointFile& c, const Experiment& e, RunSta
 
 LogOffsets checkpoint_log_offsets(const CheckpointFile& c) {
   try {
-    const json& o = c.state.at("offsets");
-    return {o.at("flights").get<std::int64_t>(), o.at("generations").get<std::int64_t>(),
-            o.at("timings").get<std::int64_t>()};
+    const json& o = c.state.at("logs");
+    return {mark_from(o.at("flights"), "logs.flights"), mark_from(o.at("generations"), "logs.generations"),
+            mark_from(o.at("timings"), "logs.timings")};
   } catch (const json::exception& ex) {
-    throw std::runtime_error(std::string("checkpoint has no valid log offsets: ") + ex.what());
+    throw std::runtime_error(std::string("checkpoint has no valid log marks: ") + ex.what());
+  } catch (const CodecError& ex) {
+    throw std::runtime_error(std::string("checkpoint has no valid log marks: ") + ex.what());
   }
 }
 

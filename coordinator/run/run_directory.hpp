@@ -22,18 +22,19 @@
 
 namespace privflock {
 
-// Byte sizes of the append logs when a checkpoint was taken.
+// What the append logs held when a checkpoint was taken (sizes and digests).
 struct LogOffsets {
-  std::int64_t flights = 0;
-  std::int64_t generations = 0;
-  std::int64_t timings = 0;
+  AppendLog::Mark flights;
+  AppendLog::Mark generations;
+  AppendLog::Mark timings;
 };
 
 class RunDirectory {
  public:
   // Creates `dir` (and champions/, checkpoint/) if needed and opens the logs.
-  // With `resume_offsets`, the logs are cut back to them first. Throws
-  // std::runtime_error naming the path on any I/O failure.
+  // With `resume_offsets`, every log must start with what they describe and
+  // is cut back to it (check_logs first to refuse before anything changes).
+  // Throws std::runtime_error naming the path on any I/O failure or mismatch.
   RunDirectory(std::string dir, const LogOffsets* resume_offsets);
 
   const std::string& dir() const { return dir_; }
@@ -43,7 +44,11 @@ class RunDirectory {
   void append_flight(const nlohmann::json& line) { flights_->append(line.dump()); }
   void append_generation(const nlohmann::json& line) { generations_->append(line.dump()); }
   void append_timing(const nlohmann::json& line) { timings_->append(line.dump()); }
-  LogOffsets offsets() const { return {flights_->size(), generations_->size(), timings_->size()}; }
+  LogOffsets offsets() const { return {flights_->mark(), generations_->mark(), timings_->mark()}; }
+
+  // Throws std::runtime_error, changing nothing, unless the logs in `dir`
+  // start with what `offsets` describes.
+  static void check_logs(const std::string& dir, const LogOffsets& offsets);
 
   // Atomic whole-file writes relative to the run directory.
   void write_json(const std::string& name, const nlohmann::json& j) const;
