@@ -1,12 +1,20 @@
 // Experiment configuration: typed structs for every section of an experiment
 // file, with DESIGN.md's defaults in-class, and the JSON reader/writer.
 //
+// Each struct lists its keys once, in a static visit(): JSON key, field,
+// allowed values, unit and a one-line meaning. The reader, the range checks,
+// the writer and the docs test (docs/experiment-file.md) all walk that list, so
+// a key is added, renamed or re-ranged in one place. Rules that tie several
+// keys together (a rate dividing physics_hz, the window fitting the flight,
+// SBX's even population) are in validate(), config.cpp.
+//
 // Units are SI and appear in field names (`_s`, `_hz`, `_m`, `_mps`, `_mps2`).
-// Each field's comment gives its JSON key (relative to its section), unit and
-// allowed range; docs/experiment-file.md lists the same for users.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,147 +30,364 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// ---------------------------------------------------------------------------
+// Schema vocabulary: what a visit() says about a key's allowed values.
+
+// One end of a Range: a number, or a sibling key of the same section, e.g.
+// Range::closed("min_altitude_m", 1000).
+struct Bound {
+  double value = 0;
+  const char* sibling = nullptr;
+  constexpr Bound(double v) : value(v) {}
+  template <std::size_t N>
+  constexpr Bound(const char (&key)[N]) : sibling(key) {}
+};
+
+// A finite number in [lo, hi], (lo, hi] or [lo, hi).
+struct Range {
+  Bound lo, hi;
+  bool lo_open = false, hi_open = false;
+  static constexpr Range closed(Bound lo, Bound hi) { return {lo, hi, false, false}; }
+  static constexpr Range open_lo(Bound lo, Bound hi) { return {lo, hi, true, false}; }
+  static constexpr Range open_hi(Bound lo, Bound hi) { return {lo, hi, false, true}; }
+};
+
+// An array with min..max entries.
+struct Count {
+  std::size_t min, max;
+  static constexpr Count exactly(std::size_t n) { return {n, n}; }
+  static constexpr Count at_least(std::size_t n) { return {n, std::numeric_limits<std::size_t>::max()}; }
+};
+
+struct NonEmpty {};  // a string that is not ""
+struct Path {};      // a file name; load_experiment resolves it against the experiment's folder
+struct AnyValue {};  // every value of the type (booleans, enums by name, the seed)
+
+// A visitor is called as
+//   v(key, field, spec, unit, doc)   for a value (spec: one of the types above),
+//   v(key, section, doc)             for a nested section (a struct with visit()).
+
+// ---------------------------------------------------------------------------
+// Enumerations and their JSON names (one table each, in documentation order).
+
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+
 enum class TrajectoryKind { line, sine, chevron };
-
-// "line" / "sine" / "chevron".
-const char* to_string(TrajectoryKind kind);
-// Throws ConfigError naming `path` for an unknown name.
-TrajectoryKind trajectory_from_string(const std::string& name, const std::string& path);
-
-// flight.trajectory_shape: geometry of the leader's reference trajectories.
-struct TrajectoryShape {
-  double sine_amplitude_m = 5.0;    // sine_amplitude_m, y = A sin(x / period_ratio), (0, 100]
-  double sine_period_ratio_m = 10.0;  // sine_period_ratio_m, (0, 1000]
-  double chevron_period_m = 60.0;   // chevron_period_m, zig-zag period along x, (0, 10000]
-  double chevron_half_width_m = 5.0;  // chevron_half_width_m, one-sided width, (0, 1000]
-  double lookahead_m = 0.5;         // lookahead_m, look-ahead distance along x, (0, 100]
-};
-
-// flight.robot: the velocity-tracking quadcopter stand-in (AirSim generic quad).
-struct RobotModel {
-  double mass_kg = 1.0;                  // mass_kg, (0, 100]
-  double radius_m = 0.25;                // radius_m, collision sphere radius, (0, 5]
-  double max_speed_mps = 6.0;            // max_speed_mps, commanded speed limit, (0, 100]
-  double max_accel_mps2 = 6.3;           // max_accel_mps2, horizontal accel limit, (0, 100]
-  double max_vertical_accel_mps2 = 6.3;  // max_vertical_accel_mps2, (0, 100]
-  double velocity_gain_per_s = 4.0;      // velocity_gain_per_s, a = k (v_cmd - v), (0, 1000]
-  double drag_per_s = 0.1;               // drag_per_s, linear drag F = -c m v, [0, 100]
-  bool drag_feedforward = true;          // drag_feedforward, the velocity controller adds c v_cmd
-                                         // to a, so it reaches v_cmd with no steady-state error
-};
-
-// flight.noise: Gaussian noise, seeded from the flight seed; off by default.
-struct NoiseConfig {
-  double observation_std_m = 0.0;    // observation_std_m, on positions robots see, [0, 10]
-  double actuation_std_mps = 0.0;    // actuation_std_mps, on commanded velocities, [0, 10]
-};
-
-// `flight` section: one flight's world, phases and rates.
-struct FlightConfig {
-  int robots = 9;                          // robots, N, [2, 1000]
-  TrajectoryKind trajectory = TrajectoryKind::sine;  // trajectory, "line"|"sine"|"chevron"
-  TrajectoryShape trajectory_shape;        // trajectory_shape
-  double climb_s = 3.0;                    // climb_s, climb to random altitudes, [0, 60]
-  double min_altitude_m = 6.0;             // min_altitude_m, [0.5, 1000]
-  double max_altitude_m = 12.0;            // max_altitude_m, [min_altitude_m, 1000]
-  double random_velocity_s = 3.0;          // random_velocity_s, [0, 60]
-  double random_velocity_mps = 0.5;        // random_velocity_mps, uniform in [-v, v]^3, [0, 10]
-  double flocking_s = 180.0;               // flocking_s, [1, 3600]
-  double settle_s = 60.0;                  // settle_s, metrics/windows cut-off, [0, flocking_s)
-  double physics_hz = 240.0;               // physics_hz, [10, 10000]
-  double control_hz = 20.0;                // control_hz, divides physics_hz, [1, physics_hz]
-  double sample_hz = 10.0;                 // sample_hz, metrics sampling, divides physics_hz
-  double lattice_spacing_m = 4.0;          // lattice_spacing_m, times gene `spread`, (0, 100]
-  double sensing_range_m = 10.0;           // sensing_range_m, connectivity graph, (0, 1000]
-  RobotModel robot;                        // robot
-  NoiseConfig noise;                       // noise
-};
-
-// `objective` section: F = b·m, P, Υ (DESIGN.md "Objective").
-struct ObjectiveConfig {
-  // weights, b, 9 finite numbers; defaults reproduce the reference (its terms / 2).
-  std::vector<double> weights{-0.5, 5.0, 0.5, 0.5, 0.5, 0.5, 0.0005, 1.0, 5.0};
-  double spacing_min_m = 1.0;         // spacing_min_m, [0, spacing_max_m]
-  double spacing_max_m = 3.0;         // spacing_max_m
-  double speed_target_mps = 2.0;      // speed_target_mps, no penalty above, (0, 100]
-  double speed_floor_mps = 0.1;       // speed_floor_mps, below: speed_floor_penalty, [0, target)
-  double speed_floor_penalty = 4.0;   // speed_floor_penalty, [0, 1e6]
-  double alignment_epsilon = 1e-3;    // alignment_epsilon, ε in φa's norms, (0, 1]
-  double kappa = 1.0;                 // kappa, κ: privacy counts only when F < κ, finite
-  double beta = 0.5;                  // beta, β in Υ = β F + (1-β) P, [0, 1]
-  double gamma = 1.0;                 // gamma, γ in P = 1 / (CE + γ), (0, 1e6]
-};
-
 enum class Selection { truncated, tournament };
 enum class Crossover { single_point, sbx };
 enum class Mutation { uniform, polynomial };
 
+inline constexpr EnumName<TrajectoryKind> kTrajectoryNames[]{
+    {TrajectoryKind::line, "line"}, {TrajectoryKind::sine, "sine"}, {TrajectoryKind::chevron, "chevron"}};
+inline constexpr EnumName<Selection> kSelectionNames[]{{Selection::truncated, "truncated"},
+                                                       {Selection::tournament, "tournament"}};
+inline constexpr EnumName<Crossover> kCrossoverNames[]{{Crossover::single_point, "single"}, {Crossover::sbx, "sbx"}};
+inline constexpr EnumName<Mutation> kMutationNames[]{{Mutation::uniform, "uniform"},
+                                                     {Mutation::polynomial, "polynomial"}};
+
+constexpr std::span<const EnumName<TrajectoryKind>> enum_names(TrajectoryKind) { return kTrajectoryNames; }
+constexpr std::span<const EnumName<Selection>> enum_names(Selection) { return kSelectionNames; }
+constexpr std::span<const EnumName<Crossover>> enum_names(Crossover) { return kCrossoverNames; }
+constexpr std::span<const EnumName<Mutation>> enum_names(Mutation) { return kMutationNames; }
+
+template <class E>
+concept NamedEnum = requires(E e) { enum_names(e); };
+
+// The JSON name of `v` ("?" for a value outside the table).
+template <NamedEnum E>
+const char* to_string(E v) {
+  for (const auto& n : enum_names(v))
+    if (n.value == v) return n.name;
+  return "?";
+}
+
+// The value named `name`. Throws ConfigError naming `path` and listing the names.
+template <NamedEnum E>
+E from_string(const std::string& name, const std::string& path) {
+  std::string allowed;
+  for (const auto& n : enum_names(E{})) {
+    if (name == n.name) return n.value;
+    allowed += (allowed.empty() ? "\"" : ", \"") + std::string(n.name) + "\"";
+  }
+  throw ConfigError(path + " must be one of " + allowed + ", got \"" + name + "\"");
+}
+
+inline TrajectoryKind trajectory_from_string(const std::string& name, const std::string& path) {
+  return from_string<TrajectoryKind>(name, path);
+}
+
+// ---------------------------------------------------------------------------
+// Sections.
+
+// flight.trajectory_shape: geometry of the leader's reference trajectories.
+struct TrajectoryShape {
+  double sine_amplitude_m = 5.0;
+  double sine_period_ratio_m = 10.0;
+  double chevron_period_m = 60.0;
+  double chevron_half_width_m = 5.0;
+  double lookahead_m = 0.5;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("sine_amplitude_m", s.sine_amplitude_m, Range::open_lo(0, 100), "m", "sine: y = A sin(x / r)");
+    v("sine_period_ratio_m", s.sine_period_ratio_m, Range::open_lo(0, 1000), "m", "sine: r");
+    v("chevron_period_m", s.chevron_period_m, Range::open_lo(0, 10000), "m", "chevron: zig-zag period along x");
+    v("chevron_half_width_m", s.chevron_half_width_m, Range::open_lo(0, 1000), "m", "chevron: one-sided width");
+    v("lookahead_m", s.lookahead_m, Range::open_lo(0, 100), "m", "leader's look-ahead distance along x");
+  }
+};
+
+// flight.robot: the velocity-tracking quadcopter stand-in (AirSim generic quad).
+struct RobotModel {
+  double mass_kg = 1.0;
+  double radius_m = 0.25;
+  double max_speed_mps = 6.0;
+  double max_accel_mps2 = 6.3;
+  double max_vertical_accel_mps2 = 6.3;
+  double velocity_gain_per_s = 4.0;
+  double drag_per_s = 0.1;
+  bool drag_feedforward = true;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("mass_kg", s.mass_kg, Range::open_lo(0, 100), "kg", "body mass");
+    v("radius_m", s.radius_m, Range::open_lo(0, 5), "m", "collision sphere radius");
+    v("max_speed_mps", s.max_speed_mps, Range::open_lo(0, 100), "m/s", "commanded speed limit");
+    v("max_accel_mps2", s.max_accel_mps2, Range::open_lo(0, 100), "m/s²", "horizontal acceleration limit");
+    v("max_vertical_accel_mps2", s.max_vertical_accel_mps2, Range::open_lo(0, 100), "m/s²",
+      "vertical acceleration limit");
+    v("velocity_gain_per_s", s.velocity_gain_per_s, Range::open_lo(0, 1000), "1/s", "tracking gain: a = k (v_cmd - v)");
+    v("drag_per_s", s.drag_per_s, Range::closed(0, 100), "1/s", "linear drag, F = -c m v");
+    v("drag_feedforward", s.drag_feedforward, AnyValue{}, "",
+      "the velocity controller adds c v_cmd, so a robot reaches its commanded velocity");
+  }
+};
+
+// flight.noise: Gaussian noise, seeded from the flight seed; off by default.
+struct NoiseConfig {
+  double observation_std_m = 0.0;
+  double actuation_std_mps = 0.0;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("observation_std_m", s.observation_std_m, Range::closed(0, 10), "m", "on the positions the controllers see");
+    v("actuation_std_mps", s.actuation_std_mps, Range::closed(0, 10), "m/s", "on commanded velocities");
+  }
+};
+
+// `flight` section: one flight's world, phases and rates.
+struct FlightConfig {
+  int robots = 9;
+  TrajectoryKind trajectory = TrajectoryKind::sine;
+  TrajectoryShape trajectory_shape;
+  double climb_s = 3.0;
+  double min_altitude_m = 6.0;
+  double max_altitude_m = 12.0;
+  double random_velocity_s = 3.0;
+  double random_velocity_mps = 0.5;
+  double flocking_s = 180.0;
+  double settle_s = 60.0;
+  double physics_hz = 240.0;
+  double control_hz = 20.0;  // divides physics_hz
+  double sample_hz = 10.0;   // divides physics_hz
+  double lattice_spacing_m = 4.0;
+  double sensing_range_m = 10.0;
+  RobotModel robot;
+  NoiseConfig noise;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("robots", s.robots, Range::closed(2, 1000), "", "team size N");
+    v("trajectory", s.trajectory, AnyValue{}, "", "the leader's reference trajectory");
+    v("trajectory_shape", s.trajectory_shape, "geometry of the leader's reference trajectories");
+    v("climb_s", s.climb_s, Range::closed(0, 60), "s", "phase 1: climb to random altitudes");
+    v("min_altitude_m", s.min_altitude_m, Range::closed(0.5, 1000), "m", "lowest climb target");
+    v("max_altitude_m", s.max_altitude_m, Range::closed("min_altitude_m", 1000), "m", "highest climb target");
+    v("random_velocity_s", s.random_velocity_s, Range::closed(0, 60), "s", "phase 2: random initial velocities");
+    v("random_velocity_mps", s.random_velocity_mps, Range::closed(0, 10), "m/s", "each component uniform in [-v, v]");
+    v("flocking_s", s.flocking_s, Range::closed(1, 3600), "s", "phase 3: flocking");
+    v("settle_s", s.settle_s, Range::open_hi(0, "flocking_s"), "s",
+      "metrics and discriminator windows start this long into flocking");
+    v("physics_hz", s.physics_hz, Range::closed(10, 10000), "Hz", "Bullet fixed step rate");
+    v("control_hz", s.control_hz, Range::closed(1, "physics_hz"), "Hz", "controller rate");
+    v("sample_hz", s.sample_hz, Range::closed(0.1, "physics_hz"), "Hz", "trajectory sampling for metrics and CSV");
+    v("lattice_spacing_m", s.lattice_spacing_m, Range::open_lo(0, 100), "m",
+      "initial lattice spacing, times the gene `spread`");
+    v("sensing_range_m", s.sensing_range_m, Range::open_lo(0, 1000), "m",
+      "proximity-graph range for the connectivity metric");
+    v("robot", s.robot, "the velocity-tracking quadcopter stand-in");
+    v("noise", s.noise, "Gaussian noise, seeded from the flight seed");
+  }
+};
+
+// `objective` section: F = b·m, P, Υ (DESIGN.md "Objective").
+struct ObjectiveConfig {
+  // b; the defaults reproduce the reference (its terms / 2).
+  std::vector<double> weights{-0.5, 5.0, 0.5, 0.5, 0.5, 0.5, 0.0005, 1.0, 5.0};
+  double spacing_min_m = 1.0;
+  double spacing_max_m = 3.0;
+  double speed_target_mps = 2.0;
+  double speed_floor_mps = 0.1;
+  double speed_floor_penalty = 4.0;
+  double alignment_epsilon = 1e-3;
+  double kappa = 1.0;
+  double beta = 0.5;
+  double gamma = 1.0;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("weights", s.weights, Count::exactly(9), "", "b, one weight per metric");
+    v("spacing_min_m", s.spacing_min_m, Range::closed(0, 1000), "m", "no spacing penalty strictly inside (min, max)");
+    v("spacing_max_m", s.spacing_max_m, Range::closed("spacing_min_m", 1000), "m", "");
+    v("speed_target_mps", s.speed_target_mps, Range::open_lo(0, 100), "m/s", "no speed penalty above this");
+    v("speed_floor_mps", s.speed_floor_mps, Range::open_hi(0, "speed_target_mps"), "m/s",
+      "below this the penalty is speed_floor_penalty");
+    v("speed_floor_penalty", s.speed_floor_penalty, Range::closed(0, 1e6), "", "");
+    v("alignment_epsilon", s.alignment_epsilon, Range::open_lo(0, 1), "m/s", "ε in φa's norms");
+    v("kappa", s.kappa, Range::closed(-1e9, 1e9), "", "κ: privacy counts only when F < κ");
+    v("beta", s.beta, Range::closed(0, 1), "", "β in Υ = β F + (1 - β) P");
+    v("gamma", s.gamma, Range::open_lo(0, 1e6), "", "γ in P = 1 / (CE + γ)");
+  }
+};
+
 // `ga` section: pagmo sga semantics (DESIGN.md "GA").
 struct GaConfig {
-  int population = 10;              // population, M, [2, 10000]
-  int generations = 50;             // generations, [0, 100000]
-  Selection selection = Selection::truncated;  // selection, "truncated"|"tournament"
-  int selection_param = 3;          // selection_param, truncation count or tournament size, [1, population]
-  Crossover crossover = Crossover::single_point;  // crossover, "single"|"sbx"
-  double crossover_probability = 0.9;   // crossover_probability, [0, 1]
-  double eta_c = 1.0;               // eta_c, SBX distribution index, [1, 100]
-  Mutation mutation = Mutation::uniform;  // mutation, "uniform"|"polynomial"
-  double mutation_probability = 0.02;  // mutation_probability, per gene, [0, 1]
-  double eta_m = 1.0;               // eta_m, polynomial mutation index, [1, 100]
-  bool rescore_parents = false;     // rescore_parents
+  int population = 10;  // even when crossover is sbx
+  int generations = 50;
+  Selection selection = Selection::truncated;
+  int selection_param = 3;
+  Crossover crossover = Crossover::single_point;
+  double crossover_probability = 0.9;
+  double eta_c = 1.0;
+  Mutation mutation = Mutation::uniform;
+  double mutation_probability = 0.02;
+  double eta_m = 1.0;
+  bool rescore_parents = false;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("population", s.population, Range::closed(2, 10000), "", "M");
+    v("generations", s.generations, Range::closed(0, 100000), "", "");
+    v("selection", s.selection, AnyValue{}, "", "");
+    v("selection_param", s.selection_param, Range::closed(1, "population"), "",
+      "truncation: how many of the best; tournament: its size");
+    v("crossover", s.crossover, AnyValue{}, "", "single-point or simulated binary crossover");
+    v("crossover_probability", s.crossover_probability, Range::closed(0, 1), "", "per consecutive pair");
+    v("eta_c", s.eta_c, Range::closed(1, 100), "", "SBX distribution index");
+    v("mutation", s.mutation, AnyValue{}, "", "");
+    v("mutation_probability", s.mutation_probability, Range::closed(0, 1), "", "per gene");
+    v("eta_m", s.eta_m, Range::closed(1, 100), "", "polynomial mutation distribution index");
+    v("rescore_parents", s.rescore_parents, AnyValue{}, "",
+      "re-score parents against the current discriminator from their stored windows");
+  }
 };
 
 // `discriminator` section: windows, network, optimiser, training-set rule.
 struct DiscriminatorConfig {
-  double window_s = 5.0;            // window_s, W, [0.5, 600]
-  double rate_hz = 2.0;             // rate_hz, f_D, physics_hz / rate_hz integral, (0, 100]
-  int conv_channels = 16;           // conv_channels, [1, 1024]
-  int hidden = 512;                 // hidden, [1, 65536]
-  double dropout = 0.5;             // dropout, [0, 1)
-  double learning_rate = 0.025;     // learning_rate, (0, 10]
-  double momentum = 0.9;            // momentum, [0, 1)
-  double weight_decay = 3e-4;       // weight_decay, [0, 1]
-  double grad_clip = 5.0;           // grad_clip, global L2 norm, (0, 1e6]
-  int batch_size = 64;              // batch_size, [1, 100000]
-  int train_flights = 100;          // train_flights, K most recent qualifying flights, [1, 1e6]
-  double train_f_threshold = 500.0; // train_f_threshold, a flight qualifies when F <= this
-  int epochs_per_generation = 1;    // epochs_per_generation, [0, 1000]
+  double window_s = 5.0;  // fits in flocking_s - settle_s
+  double rate_hz = 2.0;   // divides physics_hz; window_s x rate_hz whole
+  int conv_channels = 16;
+  int hidden = 512;
+  double dropout = 0.5;
+  double learning_rate = 0.025;
+  double momentum = 0.9;
+  double weight_decay = 3e-4;
+  double grad_clip = 5.0;
+  int batch_size = 64;
+  int train_flights = 100;
+  double train_f_threshold = 500.0;
+  int epochs_per_generation = 1;
 
   // Samples per window, C = W f_D + 1 (inclusive ends).
   int samples_per_window() const;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("window_s", s.window_s, Range::closed(0.5, 600), "s", "W");
+    v("rate_hz", s.rate_hz, Range::open_lo(0, 100), "Hz", "f_D; a window holds C = W f_D + 1 samples");
+    v("conv_channels", s.conv_channels, Range::closed(1, 1024), "", "");
+    v("hidden", s.hidden, Range::closed(1, 65536), "", "");
+    v("dropout", s.dropout, Range::open_hi(0, 1), "", "");
+    v("learning_rate", s.learning_rate, Range::open_lo(0, 10), "", "SGD");
+    v("momentum", s.momentum, Range::open_hi(0, 1), "", "");
+    v("weight_decay", s.weight_decay, Range::closed(0, 1), "", "added to the gradient");
+    v("grad_clip", s.grad_clip, Range::open_lo(0, 1e6), "", "global L2 norm");
+    v("batch_size", s.batch_size, Range::closed(1, 100000), "", "");
+    v("train_flights", s.train_flights, Range::closed(1, 1e6), "",
+      "K: train on windows of the K most recent qualifying flights");
+    v("train_f_threshold", s.train_f_threshold, Range::closed(-1e12, 1e12), "", "a flight qualifies when F <= this");
+    v("epochs_per_generation", s.epochs_per_generation, Range::closed(0, 1000), "", "");
+  }
 };
 
 // `pretrain` section: hand-tuned flights and epochs before generation 1.
 struct PretrainConfig {
-  int flights = 100;                // flights, [0, 1e6]
-  int epochs = 150;                 // epochs, [0, 1e6]
-  double test_fraction = 0.2;       // test_fraction, held-out share of flights, [0, 1)
-  std::vector<TrajectoryKind> trajectories{TrajectoryKind::line, TrajectoryKind::sine,
-                                           TrajectoryKind::chevron};  // trajectories, non-empty
-  std::string weights;              // weights, a weights file to start from instead ("" = train)
+  int flights = 100;
+  int epochs = 150;
+  double test_fraction = 0.2;
+  std::vector<TrajectoryKind> trajectories{TrajectoryKind::line, TrajectoryKind::sine, TrajectoryKind::chevron};
+  std::string weights;  // "" = pretrain
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("flights", s.flights, Range::closed(0, 1e6), "", "hand-tuned flights, random leader start");
+    v("epochs", s.epochs, Range::closed(0, 1e6), "", "");
+    v("test_fraction", s.test_fraction, Range::open_hi(0, 1), "", "held-out share of flights for the reported accuracy");
+    v("trajectories", s.trajectories, Count::at_least(1), "", "classes the pretraining flights cycle through");
+    v("weights", s.weights, Path{}, "", "start from this weights file instead of pretraining");
+  }
 };
 
 // `cluster` section: DDS settings.
 struct ClusterConfig {
-  int domain = 73;                  // domain, [1, 232] (never 0)
-  std::string profile;              // profile, Fast DDS XML file ("" = built-in loopback)
-  double task_timeout_factor = 2.0; // task_timeout_factor, deadline = factor x expected wall time, [1, 1000]
-  double task_timeout_min_s = 30.0; // task_timeout_min_s, [1, 1e6]
-  int max_attempts = 3;             // max_attempts, [1, 100]
-  double lease_s = 3.0;             // lease_s, worker liveliness lease, [0.5, 600]
+  int domain = 73;
+  std::string profile;  // "" = $FASTRTPS_DEFAULT_PROFILES_FILE, else loopback-only
+  double task_timeout_factor = 2.0;
+  double task_timeout_min_s = 30.0;
+  int max_attempts = 3;
+  double lease_s = 3.0;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("domain", s.domain, Range::closed(1, 232), "", "DDS domain (never 0)");
+    v("profile", s.profile, Path{}, "", "Fast DDS XML profile");
+    v("task_timeout_factor", s.task_timeout_factor, Range::closed(1, 1000), "",
+      "a task's deadline is this x its expected wall time");
+    v("task_timeout_min_s", s.task_timeout_min_s, Range::closed(1, 1e6), "s", "but never shorter than this");
+    v("max_attempts", s.max_attempts, Range::closed(1, 100), "", "workers a task may fail on before it is recorded failed");
+    v("lease_s", s.lease_s, Range::closed(0.5, 600), "s", "worker liveliness lease");
+  }
 };
 
 // A whole experiment file, defaults filled in.
 struct Experiment {
-  std::string name = "experiment";  // name, non-empty
-  std::uint64_t seed = 1;           // seed, run seed
+  std::string name = "experiment";
+  std::uint64_t seed = 1;
   FlightConfig flight;
   ObjectiveConfig objective;
   GaConfig ga;
   DiscriminatorConfig discriminator;
   PretrainConfig pretrain;
   ClusterConfig cluster;
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("name", s.name, NonEmpty{}, "", "shown by the monitor and in logs");
+    v("seed", s.seed, AnyValue{}, "", "the run seed: every other seed derives from it");
+    v("flight", s.flight, "one flight's world");
+    v("objective", s.objective, "F, P, Υ");
+    v("ga", s.ga, "genetic algorithm");
+    v("discriminator", s.discriminator, "adversary network and its training");
+    v("pretrain", s.pretrain, "discriminator pretraining");
+    v("cluster", s.cluster, "DDS settings");
+  }
 };
+
+// ---------------------------------------------------------------------------
 
 // Parses and validates an experiment. Every key is optional; unknown keys,
 // wrong types and out-of-range values throw ConfigError naming the JSON path.
@@ -172,10 +397,15 @@ Experiment load_experiment(const std::string& path);
 // The resolved experiment, every key present (parse_experiment(to_json(e)) == e).
 nlohmann::json to_json(const Experiment& e);
 nlohmann::json to_json(const FlightConfig& f);
+nlohmann::json to_json(const GaConfig& g);
 // Parses just a `flight` section (as carried in a flight task); `path` prefixes errors.
 FlightConfig parse_flight(const nlohmann::json& j, const std::string& path = "flight");
-// Throws ConfigError if the config's cross-field constraints fail.
+// Reads a complete `ga` object as to_json(GaConfig) writes it (every key
+// required; a GA checkpoint's config). Checks types only: call validate().
+GaConfig ga_config_from_json(const nlohmann::json& j, const std::string& path);
+// Throw ConfigError if a value is out of its range or a cross-field rule fails.
 void validate(const Experiment& e);
 void validate(const FlightConfig& f, const std::string& path = "flight");
+void validate(const GaConfig& g);
 
 }  // namespace privflock

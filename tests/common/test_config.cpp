@@ -1,7 +1,14 @@
 // Experiment files: defaults, round trips, and errors that name the JSON path.
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
+#include <set>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -142,4 +149,264 @@ TEST(Config, RelativePathsResolveAgainstExperimentFolder) {
   EXPECT_EQ(e.pretrain.weights, (dir / "w/paper.bin").string());
   EXPECT_EQ(e.cluster.profile, "/abs/p.xml");
   std::filesystem::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------
+// The schema (each struct's visit) against docs/experiment-file.md.
+
+namespace {
+
+using privflock::AnyValue;
+using privflock::Count;
+using privflock::NonEmpty;
+using privflock::Path;
+using privflock::Range;
+
+std::string join_key(const std::string& section, const char* key) { return section.empty() ? key : section + "." + key; }
+
+// One key as the schema states it.
+struct SchemaKey {
+  bool section = false;
+  std::string unit;
+  std::optional<Range> range;  // numbers
+  std::string text;            // other values: how the docs' range column starts
+};
+
+template <class T>
+std::string value_text(const Count& c) {
+  if (c.min == c.max) return std::to_string(c.min) + (std::is_same_v<T, std::vector<double>> ? " finite numbers" : " entries");
+  if (c.min == 1 && c.max == Count::at_least(1).max) return "non-empty";
+  return "at least " + std::to_string(c.min) + " entries";
+}
+
+template <class T>
+std::string value_text(const AnyValue&) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return "boolean";
+  } else if constexpr (privflock::NamedEnum<T>) {
+    std::string s;
+    for (const auto& n : enum_names(T{})) s += (s.empty() ? "`" : ", `") + std::string(n.name) + "`";
+    return s;
+  } else {
+    static_assert(std::is_same_v<T, std::uint64_t>);
+    return "≥ 0";
+  }
+}
+
+template <class T>
+std::string value_text(const NonEmpty&) { return "non-empty"; }
+template <class T>
+std::string value_text(const Path&) { return "path"; }
+
+class SchemaLister {
+ public:
+  SchemaLister(std::string section, std::map<std::string, SchemaKey>& out) : section_(std::move(section)), out_(out) {}
+
+  template <class T, class Spec>
+  void operator()(const char* key, const T&, const Spec& spec, const char* unit, const char*) {
+    SchemaKey k;
+    k.unit = unit;
+    if constexpr (std::is_same_v<Spec, Range>) k.range = spec;
+    else k.text = value_text<T>(spec);
+    EXPECT_TRUE(out_.emplace(join_key(section_, key), k).second) << "duplicate key " << key;
+  }
+
+  template <class S>
+  void operator()(const char* key, const S& s, const char*) {
+    const std::string path = join_key(section_, key);
+    out_[path].section = true;
+    SchemaLister sub(path, out_);
+    S::visit(s, sub);
+  }
+
+ private:
+  std::string section_;
+  std::map<std::string, SchemaKey>& out_;
+};
+
+std::vector<std::string> table_cells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    if (line[i] == '|') {
+      const auto b = cell.find_first_not_of(' '), e = cell.find_last_not_of(' ');
+      cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+      cell.clear();
+    } else {
+      cell += line[i];
+    }
+  }
+  return cells;
+}
+
+std::string strip_backticks(std::string s) {
+  s.erase(std::remove(s.begin(), s.end(), '`'), s.end());
+  return s;
+}
+
+// "" when the docs' range cell starts with `r` (then ends, or goes on with ", ..." or "; ...").
+std::string range_mismatch(const std::string& cell, const Range& r) {
+  if (cell.empty() || (cell[0] != '[' && cell[0] != '(')) return "no interval";
+  const auto close = cell.find_first_of("])");
+  const auto comma = cell.find(", ");
+  if (close == std::string::npos || comma == std::string::npos || comma > close) return "no interval";
+  const std::string rest = cell.substr(close + 1);
+  if (!rest.empty() && rest[0] != ',' && rest[0] != ';') return "text after the interval";
+  auto same = [](const std::string& token, const privflock::Bound& b) {
+    if (b.sibling) return token == b.sibling;
+    char* end = nullptr;
+    const double v = std::strtod(token.c_str(), &end);
+    return !token.empty() && *end == '\0' && v == b.value;
+  };
+  if ((cell[0] == '(') != r.lo_open || (cell[close] == ')') != r.hi_open) return "open/closed ends differ";
+  if (!same(cell.substr(1, comma - 1), r.lo)) return "lower bound differs";
+  if (!same(cell.substr(comma + 2, close - comma - 2), r.hi)) return "upper bound differs";
+  return "";
+}
+
+void check_doc_row(const std::string& path, const SchemaKey& k, const std::string& unit, const std::string& def,
+                   const std::string& range, const json& defaults) {
+  SCOPED_TRACE("docs row " + path);
+  if (k.section) {
+    EXPECT_EQ(def, "") << "a section has no default";
+    EXPECT_EQ(range, "") << "a section has no range";
+    return;
+  }
+  if (unit != "-") {
+    EXPECT_EQ(unit == "–" ? "" : unit, k.unit) << "unit";
+  }
+  std::string json_pointer = "/" + path;
+  std::replace(json_pointer.begin(), json_pointer.end(), '.', '/');
+  json documented;
+  try {
+    documented = json::parse(strip_backticks(def));
+  } catch (const json::exception&) {
+    ADD_FAILURE() << "default " << def << " is not a JSON value";
+  }
+  EXPECT_EQ(documented, defaults.at(json::json_pointer(json_pointer))) << "default";
+  if (k.range) {
+    EXPECT_EQ(range_mismatch(range, *k.range), "") << "range cell: " << range;
+  } else {
+    const bool starts = range.compare(0, k.text.size(), k.text) == 0;
+    const std::string rest = starts ? range.substr(k.text.size()) : "";
+    const bool more_names = rest.rfind(", `", 0) == 0;  // an enum value the schema lacks
+    EXPECT_TRUE(starts && !more_names && (rest.empty() || rest[0] == ',' || rest[0] == ';'))
+        << "range cell: " << range << ", schema: " << k.text;
+  }
+}
+
+}  // namespace
+
+// Every key in docs/experiment-file.md exists, with the schema's unit, default
+// and range, and every key of the schema is documented.
+TEST(Config, DocsMatchSchema) {
+  std::map<std::string, SchemaKey> schema;
+  SchemaLister lister("", schema);
+  const Experiment defaults;
+  Experiment::visit(defaults, lister);
+  const json default_json = privflock::to_json(defaults);
+
+  std::ifstream in(PRIVFLOCK_SOURCE_DIR "/docs/experiment-file.md");
+  ASSERT_TRUE(in);
+  std::optional<std::string> section;  // the heading's section, "" = top level
+  std::set<std::string> documented;
+  std::map<std::string, std::size_t> columns;  // of the current table
+  std::string line, previous;
+  while (std::getline(in, line)) {
+    if (line.rfind("#", 0) == 0) {
+      const std::string title = line.substr(line.find(' ') + 1);
+      section.reset();
+      if (title == "Top level") section = "";
+      else if (title.size() > 2 && title.front() == '`' && title.back() == '`') section = title.substr(1, title.size() - 2);
+      if (section) {
+        EXPECT_TRUE(section->empty() || schema.count(*section)) << "heading for no section: " << line;
+      }
+    } else if (line.rfind("|", 0) == 0 && previous.rfind("|", 0) != 0) {  // a table's header
+      ASSERT_TRUE(section) << "a table outside a section's heading, after: " << previous;
+      const auto cells = table_cells(line);
+      columns.clear();
+      for (std::size_t i = 0; i < cells.size(); ++i) columns[cells[i]] = i;
+      ASSERT_TRUE(columns.count("key") && columns.count("default") && columns.count("range")) << line;
+    } else if (line.rfind("| `", 0) == 0) {
+      const auto cells = table_cells(line);
+      ASSERT_GT(cells.size(), columns["range"]) << line;
+      const std::string path = join_key(*section, strip_backticks(cells[columns["key"]]).c_str());
+      const auto it = schema.find(path);
+      if (it == schema.end()) {
+        ADD_FAILURE() << "the docs describe " << path << ", which the schema does not have";
+      } else {
+        EXPECT_TRUE(documented.insert(path).second) << path << " documented twice";
+        const std::string unit = columns.count("unit") ? cells[columns["unit"]] : "-";
+        check_doc_row(path, it->second, unit, cells[columns["default"]], cells[columns["range"]], default_json);
+      }
+    }
+    previous = line;
+  }
+  for (const auto& [path, k] : schema)
+    if (!k.section) {
+      EXPECT_TRUE(documented.count(path)) << path << " is not in docs/experiment-file.md";
+    }
+}
+
+// SBX pairs the population up, so an odd one is rejected with the experiment file.
+TEST(Config, SbxNeedsEvenPopulation) {
+  EXPECT_NE(error_of(R"({"ga":{"crossover":"sbx","population":9}})")
+                .find("ga.population must be even when crossover is \"sbx\", got 9"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"ga":{"crossover":"sbx","population":8}})"), "");
+  EXPECT_EQ(error_of(R"({"ga":{"population":9}})"), "");
+}
+
+// A bound named after a sibling key takes its value; the documented ranges of kappa and sample_hz hold.
+TEST(Config, RangesWithSiblingBounds) {
+  EXPECT_NE(error_of(R"({"flight":{"min_altitude_m":6,"max_altitude_m":3}})")
+                .find("flight.max_altitude_m must be in [6, 1000], got 3"),
+            std::string::npos);
+  const std::string slow = error_of(R"({"flight":{"sample_hz":0.0625}})");
+  EXPECT_EQ(slow.rfind("flight.sample_hz must be in [0.1", 0), 0u) << slow;
+  EXPECT_NE(slow.find(", 240], got 0.0625"), std::string::npos) << slow;
+  EXPECT_NE(error_of(R"({"objective":{"kappa":2e9}})").find("objective.kappa must be in [-1000000000, 1000000000]"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"objective":{"kappa":-1e9}})"), "");
+  EXPECT_NE(error_of(R"({"pretrain":{"trajectories":[]}})").find("pretrain.trajectories must have at least 1 entry"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name":""})").find("name must be a non-empty string"), std::string::npos);
+}
+
+// Enum names have one table each; to_string and from_string are inverses.
+TEST(Config, EnumNamesRoundTrip) {
+  using namespace privflock;
+  for (const auto& n : kTrajectoryNames) EXPECT_EQ(from_string<TrajectoryKind>(to_string(n.value), "x"), n.value);
+  for (const auto& n : kSelectionNames) EXPECT_EQ(from_string<Selection>(to_string(n.value), "x"), n.value);
+  for (const auto& n : kCrossoverNames) EXPECT_EQ(from_string<Crossover>(to_string(n.value), "x"), n.value);
+  for (const auto& n : kMutationNames) EXPECT_EQ(from_string<Mutation>(to_string(n.value), "x"), n.value);
+  EXPECT_STREQ(to_string(Crossover::single_point), "single");
+  try {
+    from_string<Mutation>("gauss", "ga.mutation");
+    ADD_FAILURE() << "no throw";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "ga.mutation must be one of \"uniform\", \"polynomial\", got \"gauss\"");
+  }
+}
+
+// A complete `ga` object (a GA checkpoint's config) reads back; a missing key is named.
+TEST(Config, GaConfigJsonNeedsEveryKey) {
+  privflock::GaConfig g;
+  g.population = 12;
+  g.crossover = privflock::Crossover::sbx;
+  g.eta_m = 7.5;
+  const json j = privflock::to_json(g);
+  EXPECT_EQ(j.size(), 11u);
+  EXPECT_EQ(privflock::to_json(privflock::ga_config_from_json(j, "config")), j);
+  json partial = j;
+  partial.erase("eta_m");
+  try {
+    privflock::ga_config_from_json(partial, "config");
+    ADD_FAILURE() << "no throw";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "config.eta_m is missing");
+  }
+  partial = j;
+  partial["extra"] = 1;
+  EXPECT_THROW(privflock::ga_config_from_json(partial, "config"), ConfigError);
 }
