@@ -19,6 +19,8 @@ expect_error 'not valid JSON' '{"name": '
 expect_error 'unknown key "ga.populaton"' '{"ga": {"populaton": 4}}'
 expect_error 'flight.robots must be in [2, 1000], got 1' '{"flight": {"robots": 1}}'
 expect_error 'ga.crossover must be one of' '{"ga": {"crossover": "double"}}'
+# A GA setting the GA itself would refuse fails at load time, before the run directory exists.
+expect_error 'ga.population must be even when crossover is "sbx", got 9' '{"ga": {"crossover": "sbx", "population": 9}}'
 
 set +e; "$bin" /nonexistent.json > "$work/out" 2>&1; rc=$?; set -e
 [ "$rc" != 0 ] || fail "missing file accepted"
