@@ -449,6 +449,58 @@ TEST(GeneticAlgorithm, FromJsonRejectsMalformedCheckpoints) {
   expect_error(j, "scores");
 }
 
+// A "privflock.ga/1" checkpoint as the format has always been written (SBX,
+// polynomial mutation, tournament; parents scored NaN, -inf and +inf; offspring
+// pending) loads unchanged and continues exactly as the GA that wrote it did.
+const char* const kCheckpointV1 =
+    R"({"config":{"crossover":"sbx","crossover_probability":0.9,"eta_c":1.0,"eta_m":1.0,"generations":20,"mutat)"
+    R"(ion":"polynomial","mutation_probability":0.3,"population":6,"rescore_parents":false,"selection":"tournam)"
+    R"(ent","selection_param":2},"format":"privflock.ga/1","generation":3,"ids":[23,18,17,20,14,22],"lower":[1.)"
+    R"(0,-1.0,-1.0,0.5],"next_id":30,"offspring":[[1.6192242286309062,-0.8059948405616756,-0.6074185875536365,0)"
+    R"(.6993461975530979],[1.2278956655379423,-0.5861620105202092,-0.9541040059424583,0.8271362925550132],[1.26)"
+    R"(99600857437146,-0.8191196419552644,0.25357312699629575,0.7000802644657376],[1.1563913342391383,-0.586162)"
+    R"(0105202092,0.9668168460788842,0.8264022256423736],[1.7055326898749166,-0.8191196419552644,-0.78883809635)"
+    R"(38937,0.5872107662557078],[1.487417825470947,0.025154432686192663,-0.5852985283766956,0.7000802644657376)"
+    R"(]],"offspring_ids":[24,25,26,27,28,29],"population":[[1.2699600857437146,-0.8191196419552644,-0.46035651)"
+    R"(57061309,0.7000802644657376],[1.2129722337072064,-0.5974525173057275,-0.5991409255799071,0.7866833558060)"
+    R"(189],[1.6192242286309062,-0.8191196419552644,-0.9137801090244584,0.7000802644657376],[1.6192242286309062)"
+    R"(,-0.8059948405616756,-0.9137801090244584,0.7000802644657376],[1.2278956655379423,-0.5861620105202092,-0.)"
+    R"(6106729535574389,0.8264022256423736],[1.7097157861319656,-0.9428580738291449,-0.918635773167974,0.700080)"
+    R"(2644657376]],"rng":{"has_spare":false,"spare_bits":"0x0000000000000000","words":["0x445882f89943cfa7","0)"
+    R"(x3adad2c1c7e66cc3","0x76d7d68024ad6f94","0x857a2739837960a2"]},"scores":[0.4368433541906523,"nan",0.4636)"
+    R"(2233107844625,0.4685426290407442,"-inf","inf"],"upper":[2.0,1.0,1.0,1.5]})";
+const char* const kCheckpointV1After3Generations =
+    R"({"config":{"crossover":"sbx","crossover_probability":0.9,"eta_c":1.0,"eta_m":1.0,"generations":20,"mutat)"
+    R"(ion":"polynomial","mutation_probability":0.3,"population":6,"rescore_parents":false,"selection":"tournam)"
+    R"(ent","selection_param":2},"format":"privflock.ga/1","generation":6,"ids":[14,24,25,26,28,31],"lower":[1.)"
+    R"(0,-1.0,-1.0,0.5],"next_id":42,"offspring":[],"offspring_ids":[],"population":[[1.2278956655379423,-0.586)"
+    R"(1620105202092,-0.6106729535574389,0.8264022256423736],[1.6192242286309062,-0.8059948405616756,-0.6074185)"
+    R"(875536365,0.6993461975530979],[1.2278956655379423,-0.5861620105202092,-0.9541040059424583,0.827136292555)"
+    R"(0132],[1.2699600857437146,-0.8191196419552644,0.25357312699629575,0.7000802644657376],[1.705532689874916)"
+    R"(6,-0.8191196419552644,-0.7888380963538937,0.5872107662557078],[1.2436068133387668,-0.8400976143995325,-0)"
+    R"(.6108377048937641,0.6855736511422732]],"rng":{"has_spare":false,"spare_bits":"0x0000000000000000","words)"
+    R"(":["0x497ff46a85b3f3ba","0x57b19db5a54a4a8f","0x7641d0faf229f3fe","0x44858538f8de14b7"]},"scores":["-inf)"
+    R"(",0.0,0.1,0.2,0.4,0.4035091989392343],"upper":[2.0,1.0,1.0,1.5]})";
+
+TEST(GeneticAlgorithm, CheckpointFormatIsStable) {
+  GeneticAlgorithm ga = GeneticAlgorithm::from_json(nlohmann::json::parse(kCheckpointV1));
+  EXPECT_EQ(ga.to_json().dump(), kCheckpointV1);
+  ASSERT_TRUE(ga.has_pending_offspring());
+  EXPECT_TRUE(std::isnan(ga.scores()[1]));
+  EXPECT_EQ(ga.scores()[4], -kInf);
+  EXPECT_EQ(ga.scores()[5], kInf);
+  std::vector<double> f(6);
+  for (std::size_t i = 0; i < f.size(); ++i) f[i] = i == 3 ? kInf : 0.1 * static_cast<double>(i);
+  ga.reinsert(f);
+  for (int gen = 0; gen < 2; ++gen) {
+    const auto kids = ga.make_offspring();
+    std::vector<double> s;
+    for (const auto& k : kids) s.push_back(k[0] + k[1]);
+    ga.reinsert(s);
+  }
+  EXPECT_EQ(ga.to_json().dump(), kCheckpointV1After3Generations);
+}
+
 // The GA optimises: 50 generations on a sphere over the gene box get far below random search's start.
 TEST(GeneticAlgorithm, ImprovesOnSphere) {
   GeneticAlgorithm ga = started(GaConfig{}, 3);
