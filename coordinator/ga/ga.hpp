@@ -9,6 +9,7 @@
 //
 // Scores are minimised. NaN counts as worse than every number, +inf included
 // (pagmo's ordering), so a failed evaluation may be reported as NaN or +inf.
+// The operators themselves are in genetic_operators.hpp.
 // Not thread-safe: one thread owns a GeneticAlgorithm.
 #pragma once
 
@@ -21,10 +22,9 @@
 
 #include "common/config.hpp"
 #include "common/rng.hpp"
+#include "coordinator/ga/genetic_operators.hpp"
 
 namespace privflock {
-
-using Chromosome = std::vector<double>;  // one gene vector, length = dimension
 
 class GeneticAlgorithm {
  public:
@@ -111,49 +111,5 @@ class GeneticAlgorithm {
   std::vector<Chromosome> offspring_;      // (M x dim) pending, or empty
   std::vector<std::uint64_t> offspring_ids_;  // (M) or empty
 };
-
-// --- Operators: pagmo sga's building blocks, one call per generation step.
-// Exposed for tests; the class above is the normal entry point. Every `x` is a
-// non-empty set of equally long chromosomes; bounds have that length.
-namespace ga_ops {
-
-// Strict weak order on scores: ordinary `<`, NaN after every number.
-bool score_less(double a, double b);
-
-// Truncated selection: indices of the `best` lowest scores (stable on ties),
-// repeated cyclically to fill scores.size() slots. 1 <= best <= scores.size().
-std::vector<std::size_t> select_truncated(std::span<const double> scores, std::size_t best);
-
-// Tournament selection: one tournament per slot (scores.size() slots), each over
-// `size` distinct individuals drawn by a partial Fisher-Yates shuffle of an index
-// array kept across the tournaments; the lowest score wins, the first drawn on ties.
-std::vector<std::size_t> select_tournament(std::span<const double> scores, std::size_t size, Rng& rng);
-
-// Single-point crossover: each x[i] picks a partner uniformly among the others
-// (from the set as it was before this call); with probability `cr` a cut n is
-// drawn uniformly in [0, dim) and genes n..dim-1 are copied from the partner.
-// One child per slot. Needs x.size() >= 2.
-void crossover_single_point(std::vector<Chromosome>& x, double cr, Rng& rng);
-
-// SBX (pagmo's variant): shuffles x, then crosses the pairs (0,1), (2,3), ...
-// with probability `cr`, each gene with probability 1/2 (when the parents differ
-// by more than 1e-14 and the bounds are not equal); children clamped to bounds.
-// Needs an even x.size().
-void crossover_sbx(std::vector<Chromosome>& x, std::span<const double> lower, std::span<const double> upper,
-                   double cr, double eta_c, Rng& rng);
-
-// Uniform mutation: per chromosome, a Binomial(dim, m) number of distinct genes
-// (chosen by shuffling) are redrawn uniformly within their bounds; then every
-// gene is clamped to its bounds.
-void mutate_uniform(std::vector<Chromosome>& x, std::span<const double> lower, std::span<const double> upper,
-                    double m, Rng& rng);
-
-// Polynomial mutation (pagmo sga's form, distribution index eta_m): genes chosen
-// as in mutate_uniform move towards a bound by a polynomially distributed
-// fraction of the distance; then every gene is clamped to its bounds.
-void mutate_polynomial(std::vector<Chromosome>& x, std::span<const double> lower, std::span<const double> upper,
-                       double m, double eta_m, Rng& rng);
-
-}  // namespace ga_ops
 
 }  // namespace privflock
