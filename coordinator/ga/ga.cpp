@@ -4,10 +4,8 @@
 #include "coordinator/ga/ga.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -15,34 +13,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/json_codec.hpp"
+
 namespace privflock {
 
+using nlohmann::json;
+
 namespace {
+
+constexpr const char* kFormat = "privflock.ga/1";
 
 std::string num(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
-}
-
-[[noreturn]] void config_error(const std::string& key, const std::string& rule, const std::string& got) {
-  throw ConfigError("ga." + key + " must be " + rule + ", got " + got);
-}
-
-void validate_config(const GaConfig& c) {
-  if (c.population < 2 || c.population > 10000) config_error("population", "in [2, 10000]", std::to_string(c.population));
-  if (c.generations < 0) config_error("generations", ">= 0", std::to_string(c.generations));
-  if (c.selection_param < 1 || c.selection_param > c.population)
-    config_error("selection_param", "in [1, population = " + std::to_string(c.population) + "]",
-                 std::to_string(c.selection_param));
-  if (!(c.crossover_probability >= 0.0 && c.crossover_probability <= 1.0))
-    config_error("crossover_probability", "in [0, 1]", num(c.crossover_probability));
-  if (!(c.mutation_probability >= 0.0 && c.mutation_probability <= 1.0))
-    config_error("mutation_probability", "in [0, 1]", num(c.mutation_probability));
-  if (!(c.eta_c >= 1.0 && c.eta_c <= 100.0)) config_error("eta_c", "in [1, 100]", num(c.eta_c));
-  if (!(c.eta_m >= 1.0 && c.eta_m <= 100.0)) config_error("eta_m", "in [1, 100]", num(c.eta_m));
-  if (c.crossover == Crossover::sbx && c.population % 2 != 0)
-    config_error("population", "even when crossover is \"sbx\"", std::to_string(c.population));
 }
 
 void validate_bounds(const std::vector<double>& lower, const std::vector<double>& upper) {
@@ -58,53 +42,35 @@ void validate_bounds(const std::vector<double>& lower, const std::vector<double>
   }
 }
 
-const char* selection_name(Selection s) { return s == Selection::truncated ? "truncated" : "tournament"; }
-const char* crossover_name(Crossover c) { return c == Crossover::single_point ? "single" : "sbx"; }
-const char* mutation_name(Mutation m) { return m == Mutation::uniform ? "uniform" : "polynomial"; }
-
-std::string hex64(std::uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
+// --- Checkpoint reading. Every error is a std::invalid_argument naming the key.
 
 [[noreturn]] void bad(const std::string& key, const std::string& why) {
   throw std::invalid_argument("GA checkpoint: \"" + key + "\" " + why);
 }
 
-const nlohmann::json& at(const nlohmann::json& j, const char* key) {
+const json& at(const json& j, const char* key) {
   if (!j.is_object() || !j.contains(key)) bad(key, "is missing");
   return j.at(key);
 }
 
-std::uint64_t parse_hex64(const nlohmann::json& j, const std::string& key) {
-  if (!j.is_string()) bad(key, "must be a hex string");
-  const std::string s = j.get<std::string>();
-  if (s.size() != 18 || s.compare(0, 2, "0x") != 0) bad(key, "must look like 0x + 16 hex digits, got " + s);
-  std::size_t used = 0;
-  const unsigned long long v = std::stoull(s.substr(2), &used, 16);
-  if (used != 16) bad(key, "must look like 0x + 16 hex digits, got " + s);
-  return v;
-}
-
-nlohmann::json score_to_json(double s) {
-  if (std::isnan(s)) return "nan";
-  if (std::isinf(s)) return s > 0 ? "inf" : "-inf";
-  return s;
-}
-
-double score_from_json(const nlohmann::json& j, const std::string& key) {
-  if (j.is_number()) return j.get<double>();
-  if (j.is_string()) {
-    const std::string s = j.get<std::string>();
-    if (s == "nan") return std::nan("");
-    if (s == "inf") return std::numeric_limits<double>::infinity();
-    if (s == "-inf") return -std::numeric_limits<double>::infinity();
+// The config's keys and types; its ranges are validate()'s.
+GaConfig config_from_json(const json& j) {
+  try {
+    return ga_config_from_json(j, "config");
+  } catch (const ConfigError& e) {
+    throw std::invalid_argument(std::string("GA checkpoint: ") + e.what());
   }
-  bad(key, "must be a number or \"nan\"/\"inf\"/\"-inf\"");
 }
 
-std::vector<double> doubles_from_json(const nlohmann::json& j, const std::string& key) {
+Rng::State rng_from_json(const json& j) {
+  try {
+    return rng_state_from_json(j, "rng");
+  } catch (const CodecError& e) {
+    throw std::invalid_argument(std::string("GA checkpoint: ") + e.what());
+  }
+}
+
+std::vector<double> doubles_from_json(const json& j, const std::string& key) {
   if (!j.is_array()) bad(key, "must be an array");
   std::vector<double> out;
   for (const auto& v : j) {
@@ -114,14 +80,25 @@ std::vector<double> doubles_from_json(const nlohmann::json& j, const std::string
   return out;
 }
 
-std::vector<Chromosome> chromosomes_from_json(const nlohmann::json& j, const std::string& key) {
+std::vector<double> scores_from_json(const json& j) {
+  if (!j.is_array()) bad("scores", "must be an array");
+  std::vector<double> out;
+  try {
+    for (std::size_t i = 0; i < j.size(); ++i) out.push_back(exact_real_from(j[i], "scores[" + std::to_string(i) + "]"));
+  } catch (const CodecError& e) {
+    throw std::invalid_argument(std::string("GA checkpoint: ") + e.what());
+  }
+  return out;
+}
+
+std::vector<Chromosome> chromosomes_from_json(const json& j, const std::string& key) {
   if (!j.is_array()) bad(key, "must be an array of arrays");
   std::vector<Chromosome> out;
   for (const auto& c : j) out.push_back(doubles_from_json(c, key));
   return out;
 }
 
-std::vector<std::uint64_t> ids_from_json(const nlohmann::json& j, const std::string& key) {
+std::vector<std::uint64_t> ids_from_json(const json& j, const std::string& key) {
   if (!j.is_array()) bad(key, "must be an array");
   std::vector<std::uint64_t> out;
   for (const auto& v : j) {
@@ -136,7 +113,7 @@ std::vector<std::uint64_t> ids_from_json(const nlohmann::json& j, const std::str
 GeneticAlgorithm::GeneticAlgorithm(const GaConfig& config, std::vector<double> lower, std::vector<double> upper,
                                    std::uint64_t seed)
     : config_(config), lower_(std::move(lower)), upper_(std::move(upper)), rng_(seed) {
-  validate_config(config_);
+  validate(config_);
   validate_bounds(lower_, upper_);
 }
 
@@ -153,25 +130,24 @@ void GeneticAlgorithm::check_scores(std::span<const double> scores, const char* 
                                 " scores, got " + std::to_string(scores.size()));
 }
 
+void GeneticAlgorithm::check_chromosome(const Chromosome& c, const std::string& what) const {
+  if (c.size() != lower_.size())
+    throw std::invalid_argument(what + " has " + std::to_string(c.size()) + " genes, expected " +
+                                std::to_string(lower_.size()));
+  for (std::size_t g = 0; g < c.size(); ++g) {
+    if (!(c[g] >= lower_[g] && c[g] <= upper_[g]))
+      throw std::invalid_argument(what + " gene " + std::to_string(g) + " must be in [" + num(lower_[g]) + ", " +
+                                  num(upper_[g]) + "], got " + num(c[g]));
+  }
+}
+
 void GeneticAlgorithm::set_population(std::vector<Chromosome> chromosomes, std::vector<double> scores) {
   const auto m = static_cast<std::size_t>(config_.population);
   if (chromosomes.size() != m)
     throw std::invalid_argument("set_population: expected " + std::to_string(m) + " chromosomes, got " +
                                 std::to_string(chromosomes.size()));
   check_scores(scores, "set_population");
-  for (std::size_t i = 0; i < m; ++i) {
-    if (chromosomes[i].size() != lower_.size())
-      throw std::invalid_argument("set_population: chromosome " + std::to_string(i) + " has " +
-                                  std::to_string(chromosomes[i].size()) + " genes, expected " +
-                                  std::to_string(lower_.size()));
-    for (std::size_t g = 0; g < lower_.size(); ++g) {
-      const double v = chromosomes[i][g];
-      if (!(v >= lower_[g] && v <= upper_[g]))
-        throw std::invalid_argument("set_population: chromosome " + std::to_string(i) + " gene " +
-                                    std::to_string(g) + " must be in [" + num(lower_[g]) + ", " +
-                                    num(upper_[g]) + "], got " + num(v));
-    }
-  }
+  for (std::size_t i = 0; i < m; ++i) check_chromosome(chromosomes[i], "set_population: chromosome " + std::to_string(i));
   population_ = std::move(chromosomes);
   scores_ = std::move(scores);
   ids_.resize(m);
@@ -249,31 +225,18 @@ std::size_t GeneticAlgorithm::best_index() const {
   return best;
 }
 
-nlohmann::json GeneticAlgorithm::to_json() const {
-  nlohmann::json j;
-  j["format"] = "privflock.ga/1";
-  j["config"] = {{"population", config_.population},
-                 {"generations", config_.generations},
-                 {"selection", selection_name(config_.selection)},
-                 {"selection_param", config_.selection_param},
-                 {"crossover", crossover_name(config_.crossover)},
-                 {"crossover_probability", config_.crossover_probability},
-                 {"eta_c", config_.eta_c},
-                 {"mutation", mutation_name(config_.mutation)},
-                 {"mutation_probability", config_.mutation_probability},
-                 {"eta_m", config_.eta_m},
-                 {"rescore_parents", config_.rescore_parents}};
+json GeneticAlgorithm::to_json() const {
+  json j;
+  j["format"] = kFormat;
+  j["config"] = privflock::to_json(config_);
   j["lower"] = lower_;
   j["upper"] = upper_;
-  const Rng::State st = rng_.state();
-  j["rng"] = {{"words", {hex64(st.words[0]), hex64(st.words[1]), hex64(st.words[2]), hex64(st.words[3])}},
-              {"has_spare", st.has_spare},
-              {"spare_bits", hex64(std::bit_cast<std::uint64_t>(st.spare))}};
+  j["rng"] = rng_state_to_json(rng_.state());
   j["generation"] = generation_;
   j["next_id"] = next_id_;
   j["population"] = population_;
-  nlohmann::json scores = nlohmann::json::array();
-  for (double s : scores_) scores.push_back(score_to_json(s));
+  json scores = json::array();
+  for (double s : scores_) scores.push_back(exact_real(s));
   j["scores"] = scores;
   j["ids"] = ids_;
   j["offspring"] = offspring_;
@@ -281,111 +244,62 @@ nlohmann::json GeneticAlgorithm::to_json() const {
   return j;
 }
 
-GeneticAlgorithm GeneticAlgorithm::from_json(const nlohmann::json& j) {
+GeneticAlgorithm GeneticAlgorithm::from_json(const json& j) {
   const auto& format = at(j, "format");
-  if (!format.is_string() || format.get<std::string>() != "privflock.ga/1")
-    bad("format", "must be \"privflock.ga/1\"");
-
-  const auto& c = at(j, "config");
-  GaConfig cfg;
-  auto get_int = [&](const char* key) {
-    const auto& v = at(c, key);
-    if (!v.is_number_integer()) bad(std::string("config.") + key, "must be an integer");
-    return v.get<int>();
-  };
-  auto get_double = [&](const char* key) {
-    const auto& v = at(c, key);
-    if (!v.is_number()) bad(std::string("config.") + key, "must be a number");
-    return v.get<double>();
-  };
-  auto get_string = [&](const char* key) {
-    const auto& v = at(c, key);
-    if (!v.is_string()) bad(std::string("config.") + key, "must be a string");
-    return v.get<std::string>();
-  };
-  cfg.population = get_int("population");
-  cfg.generations = get_int("generations");
-  cfg.selection_param = get_int("selection_param");
-  cfg.crossover_probability = get_double("crossover_probability");
-  cfg.eta_c = get_double("eta_c");
-  cfg.mutation_probability = get_double("mutation_probability");
-  cfg.eta_m = get_double("eta_m");
-  const std::string sel = get_string("selection");
-  if (sel == "truncated") cfg.selection = Selection::truncated;
-  else if (sel == "tournament") cfg.selection = Selection::tournament;
-  else bad("config.selection", "must be \"truncated\" or \"tournament\", got \"" + sel + "\"");
-  const std::string cx = get_string("crossover");
-  if (cx == "single") cfg.crossover = Crossover::single_point;
-  else if (cx == "sbx") cfg.crossover = Crossover::sbx;
-  else bad("config.crossover", "must be \"single\" or \"sbx\", got \"" + cx + "\"");
-  const std::string mu = get_string("mutation");
-  if (mu == "uniform") cfg.mutation = Mutation::uniform;
-  else if (mu == "polynomial") cfg.mutation = Mutation::polynomial;
-  else bad("config.mutation", "must be \"uniform\" or \"polynomial\", got \"" + mu + "\"");
-  const auto& rescore = at(c, "rescore_parents");
-  if (!rescore.is_boolean()) bad("config.rescore_parents", "must be a boolean");
-  cfg.rescore_parents = rescore.get<bool>();
-  validate_config(cfg);
-
+  if (!format.is_string() || format.get<std::string>() != kFormat) bad("format", std::string("must be \"") + kFormat + "\"");
   GeneticAlgorithm ga;
-  ga.config_ = cfg;
+  ga.config_ = config_from_json(at(j, "config"));
+  validate(ga.config_);
   ga.lower_ = doubles_from_json(at(j, "lower"), "lower");
   ga.upper_ = doubles_from_json(at(j, "upper"), "upper");
   validate_bounds(ga.lower_, ga.upper_);
+  ga.rng_.set_state(rng_from_json(at(j, "rng")));
+  ga.restore_counters(j);
+  ga.restore_population(j);
+  ga.restore_offspring(j);
+  return ga;
+}
 
-  const auto& r = at(j, "rng");
-  const auto& words = at(r, "words");
-  if (!words.is_array() || words.size() != 4) bad("rng.words", "must hold 4 hex strings");
-  Rng::State st{};
-  for (int i = 0; i < 4; ++i) st.words[i] = parse_hex64(words[static_cast<std::size_t>(i)], "rng.words");
-  const auto& has_spare = at(r, "has_spare");
-  if (!has_spare.is_boolean()) bad("rng.has_spare", "must be a boolean");
-  st.has_spare = has_spare.get<bool>();
-  st.spare = std::bit_cast<double>(parse_hex64(at(r, "spare_bits"), "rng.spare_bits"));
-  ga.rng_.set_state(st);
-
+void GeneticAlgorithm::restore_counters(const json& j) {
   const auto& gen = at(j, "generation");
   if (!gen.is_number_integer() || gen.get<long long>() < 0) bad("generation", "must be a non-negative integer");
-  ga.generation_ = gen.get<int>();
+  generation_ = gen.get<int>();
   const auto& next_id = at(j, "next_id");
   if (!next_id.is_number_unsigned()) bad("next_id", "must be an unsigned integer");
-  ga.next_id_ = next_id.get<std::uint64_t>();
+  next_id_ = next_id.get<std::uint64_t>();
+}
 
+// Parents, scores and ids; none of them before the first set_population().
+void GeneticAlgorithm::restore_population(const json& j) {
   std::vector<Chromosome> pop = chromosomes_from_json(at(j, "population"), "population");
-  const auto& sj = at(j, "scores");
-  if (!sj.is_array()) bad("scores", "must be an array");
-  std::vector<double> scores;
-  for (const auto& s : sj) scores.push_back(score_from_json(s, "scores"));
+  std::vector<double> scores = scores_from_json(at(j, "scores"));
   std::vector<std::uint64_t> ids = ids_from_json(at(j, "ids"), "ids");
+  if (pop.empty()) {
+    if (!scores.empty() || !ids.empty()) bad("scores", "must be empty without a population");
+    return;
+  }
+  // Reuses set_population's checks, then restores the recorded ids.
+  const std::uint64_t saved_next = next_id_;
+  set_population(std::move(pop), std::move(scores));
+  next_id_ = saved_next;
+  if (ids.size() != population_.size()) bad("ids", "must hold one id per individual");
+  ids_ = std::move(ids);
+}
+
+// Offspring made but not yet reinserted, with their ids.
+void GeneticAlgorithm::restore_offspring(const json& j) {
   std::vector<Chromosome> kids = chromosomes_from_json(at(j, "offspring"), "offspring");
   std::vector<std::uint64_t> kid_ids = ids_from_json(at(j, "offspring_ids"), "offspring_ids");
-
-  const auto m = static_cast<std::size_t>(cfg.population);
-  const bool had_population = !pop.empty();
-  if (had_population) {
-    // Reuses set_population's checks, then restores the recorded ids.
-    const std::uint64_t saved_next = ga.next_id_;
-    ga.set_population(std::move(pop), std::move(scores));
-    ga.next_id_ = saved_next;
-    if (ids.size() != m) bad("ids", "must hold one id per individual");
-    ga.ids_ = std::move(ids);
-  } else if (!scores.empty() || !ids.empty()) {
-    bad("scores", "must be empty without a population");
+  if (kids.empty()) {
+    if (!kid_ids.empty()) bad("offspring_ids", "must be empty without offspring");
+    return;
   }
-  if (!kids.empty()) {
-    if (!had_population) bad("offspring", "must be empty without a population");
-    if (kids.size() != m || kid_ids.size() != m) bad("offspring", "must hold one chromosome and id per slot");
-    for (const Chromosome& k : kids) {
-      if (k.size() != ga.lower_.size()) bad("offspring", "chromosomes must match the bounds' length");
-      for (std::size_t g = 0; g < k.size(); ++g)
-        if (!(k[g] >= ga.lower_[g] && k[g] <= ga.upper_[g])) bad("offspring", "gene outside its bounds");
-    }
-    ga.offspring_ = std::move(kids);
-    ga.offspring_ids_ = std::move(kid_ids);
-  } else if (!kid_ids.empty()) {
-    bad("offspring_ids", "must be empty without offspring");
-  }
-  return ga;
+  if (!has_population()) bad("offspring", "must be empty without a population");
+  const auto m = static_cast<std::size_t>(config_.population);
+  if (kids.size() != m || kid_ids.size() != m) bad("offspring", "must hold one chromosome and id per slot");
+  for (std::size_t i = 0; i < m; ++i) check_chromosome(kids[i], "GA checkpoint: offspring " + std::to_string(i));
+  offspring_ = std::move(kids);
+  offspring_ids_ = std::move(kid_ids);
 }
 
 }  // namespace privflock

@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -30,7 +31,8 @@ class GeneticAlgorithm {
  public:
   // `lower`/`upper`: the search box, same non-zero length, finite, lower <= upper.
   // `seed`: the only source of randomness (an Rng). Throws ConfigError naming the
-  // `ga.*` key and its bad value for an invalid config, std::invalid_argument for
+  // `ga.*` key and its bad value for a config validate(GaConfig) rejects (the
+  // checks an experiment file's `ga` section gets), std::invalid_argument for
   // bad bounds. The GA starts without a population: call set_population().
   GeneticAlgorithm(const GaConfig& config, std::vector<double> lower, std::vector<double> upper,
                    std::uint64_t seed);
@@ -86,9 +88,10 @@ class GeneticAlgorithm {
   const std::vector<double>& upper() const { return upper_; }
   const Rng& rng() const { return rng_; }
 
-  // The whole state: config, bounds, Rng state, generation, next id,
-  // population, scores, ids and pending offspring. Doubles round-trip exactly;
-  // non-finite scores are written as "nan", "inf", "-inf"; Rng words as hex.
+  // The whole state ("privflock.ga/1"): config (as to_json(GaConfig)), bounds,
+  // Rng state, generation, next id, population, scores, ids and pending
+  // offspring. Doubles round-trip exactly; scores and the Rng state use
+  // common/json_codec.hpp's checkpoint encodings (exact_real, rng_state_to_json).
   nlohmann::json to_json() const;
   // Inverse of to_json(): from_json(g.to_json()) continues exactly as g would.
   // Throws std::invalid_argument (naming the key) on a malformed document and
@@ -98,6 +101,11 @@ class GeneticAlgorithm {
  private:
   GeneticAlgorithm() = default;
   void check_scores(std::span<const double> scores, const char* what) const;
+  void check_chromosome(const Chromosome& c, const std::string& what) const;
+  // from_json's parts, in order.
+  void restore_counters(const nlohmann::json& j);
+  void restore_population(const nlohmann::json& j);
+  void restore_offspring(const nlohmann::json& j);
 
   GaConfig config_;
   std::vector<double> lower_;
