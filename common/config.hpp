@@ -1,5 +1,5 @@
 // Experiment configuration: typed structs for every section of an experiment
-// file, with DESIGN.md's defaults in-class, and the JSON reader/writer.
+// file, with the paper's defaults in-class, and the JSON reader/writer.
 //
 // Each struct lists its keys once, in a static visit(): JSON key, field,
 // allowed values, unit and a one-line meaning. The reader, the range checks,
@@ -224,7 +224,7 @@ struct FlightConfig {
   }
 };
 
-// `objective` section: F = b·m, P, Υ (DESIGN.md "Objective").
+// `objective` section: F = b·m, P, Υ (docs/design.md "Objective").
 struct ObjectiveConfig {
   // b; the defaults reproduce the reference (its terms / 2).
   std::vector<double> weights{-0.5, 5.0, 0.5, 0.5, 0.5, 0.5, 0.0005, 1.0, 5.0};
@@ -254,7 +254,7 @@ struct ObjectiveConfig {
   }
 };
 
-// `ga` section: pagmo sga semantics (DESIGN.md "GA").
+// `ga` section: pagmo sga semantics (docs/design.md "The GA").
 struct GaConfig {
   int population = 10;  // even when crossover is sbx
   int generations = 50;

@@ -1,4 +1,4 @@
-// The genetic algorithm (DESIGN.md "GA"): pagmo 2's `sga` as an ask/tell
+// The genetic algorithm (docs/design.md "The GA"): pagmo 2's `sga` as an ask/tell
 // object. The GA proposes chromosomes and is told their scores; it never knows
 // how (or where) a candidate is evaluated.
 //

@@ -34,7 +34,7 @@ std::string error_of(const std::string& text) {
 
 }  // namespace
 
-// An empty object is a valid experiment with DESIGN.md's defaults.
+// An empty object is a valid experiment with the documented defaults.
 TEST(Config, EmptyFileGivesDesignDefaults) {
   const Experiment e = parse_experiment(json::object());
   EXPECT_EQ(e.flight.robots, 9);
