@@ -2,30 +2,13 @@
 // processes (DESIGN.md "DDS"). Same outputs as LocalEvaluator (a result is a
 // pure function of its spec); only speed and fault tolerance differ.
 //
-// Dispatch is pull-based: a task goes only to a worker that advertised room
-// for it (WorkerStatus free_slots / accepting), addressed to that one worker,
-// never more than it advertised and never more than its slots + prefetch of
-// this run at once, round-robin across workers, free slots before queue places,
-// so several runs (different run ids) can share one pool. Queue-ahead
-// (prefetch) lets a worker start its next flight the instant one ends. A
-// worker that receives more than it can hold hands the surplus back; the task
-// is queued again.
-//
-// Failure handling:
-// - a worker not heard from within the lease (no heartbeat, or Fast DDS reports
-//   its writers lost) is dead: its tasks are dispatched again at once;
-// - an attempt past its deadline, max(task_timeout_min_s, task_timeout_factor ×
-//   expected wall time), is dispatched again (a late result still counts); an
-//   attempt that will wait in a worker's queue gets one such deadline more per
-//   round of flights ahead of it (queued attempts count as in flight: a lost
-//   worker's queued tasks are dispatched again too);
-// - results are idempotent by (run id, task id): the first valid ok result wins,
-//   later ones are counted as duplicates; results of other runs, of unknown
-//   tasks, from workers the task was not sent to, or failing result_problem()
-//   are dropped and counted;
-// - a task whose attempts failed (error result, malformed result, deadline or
-//   worker death) max_attempts times is returned with status error;
-// - a worker whose results fail validation 3 times in a row gets no more work.
+// In short: pull-based dispatch (a task goes only to a worker that advertised
+// room for it, round-robin, free slots before queue places, so several runs
+// can share one pool); a lost worker's or a late attempt's task is dispatched
+// again; results are idempotent per (run id, task id), and rogue or malformed
+// ones are dropped and counted; a task fails after max_attempts failed
+// attempts. The full rules, and the bookkeeping that applies them, are in
+// dispatch_ledger.hpp; this class is the Fast DDS layer around that ledger.
 #pragma once
 
 #include <chrono>
@@ -36,27 +19,12 @@
 
 #include "common/config.hpp"
 #include "common/dds.hpp"
+#include "coordinator/cluster/dispatch_ledger.hpp"
 #include "coordinator/cluster/evaluator.hpp"
 
 namespace privflock {
 
-// Event counts since construction, for logs and tests.
-struct DdsEvaluatorCounters {
-  std::uint64_t dispatched = 0;         // task attempts sent
-  std::uint64_t redispatched = 0;       // attempts sent again after a loss, a deadline, an error or a hand-back
-  std::uint64_t handed_back = 0;        // RESULT_HANDED_BACK received for a live attempt
-  std::uint64_t accepted = 0;           // ok results accepted (one per finished task)
-  std::uint64_t failed_attempts = 0;    // error results, malformed results from the assignee, deadlines, losses
-  std::uint64_t timeouts = 0;           // attempts past their deadline
-  std::uint64_t duplicates = 0;         // results for tasks already finished
-  std::uint64_t stale = 0;              // error / hand-back results for attempts no longer live
-  std::uint64_t dropped_unknown = 0;    // results for tasks of this run not in the batch, or from a non-assignee
-  std::uint64_t dropped_other_run = 0;  // results carrying another run id (normal on a shared pool)
-  std::uint64_t dropped_malformed = 0;  // results failing result_problem()
-  std::uint64_t workers_lost = 0;       // workers declared dead
-  std::uint64_t workers_banned = 0;     // workers given no more work after malformed results
-};
-
+// counters() returns the ledger's DdsEvaluatorCounters (dispatch_ledger.hpp).
 class DdsEvaluator final : public Evaluator {
  public:
   // Observation samples S an ok result of `spec` must carry; < 0 skips the check.
