@@ -1,5 +1,7 @@
 # Tests for coordinator/.
 
+add_subdirectory(cluster)
+
 # GA: operators, reinsertion, determinism, checkpoints.
 privflock_add_gtest(test_ga SOURCES test_ga.cpp LIBS privflock_ga)
 
