@@ -7,4 +7,6 @@ add_subdirectory(ga)
 add_subdirectory(nn)
 add_subdirectory(files)
 add_subdirectory(adversary)
+# The dispatch ledger on a fake clock (the DDS evaluator's logic without DDS).
+add_subdirectory(cluster)
 add_subdirectory(run)
