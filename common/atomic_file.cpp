@@ -133,7 +133,7 @@ void AppendLog::check_prefix(const std::string& path, const Mark& m) {
     if (errno != ENOENT) fail("cannot inspect", path);
     if (m.size == 0) return;
     throw std::runtime_error(path + " is missing, but the checkpoint covers " + std::to_string(m.size) +
-                             " bytes of it: restore the file, or start a new run");
+                             " bytes of it: restore it, or start a new run");
   }
   if (st.st_size < m.size)
     throw std::runtime_error(path + " holds " + std::to_string(st.st_size) + " bytes, but the checkpoint covers " +

@@ -103,10 +103,14 @@ std::string default_participant_profile(const std::string& path) {
 
 }  // namespace
 
-fdds::DataWriterQos writer_qos(TopicKind kind, const fdds::Publisher& publisher) {
-  fdds::DataWriterQos q = publisher.get_default_datawriter_qos();
+namespace {
+
+// The settings writers and readers of a topic share: RELIABLE, unlimited
+// resource limits, KEEP_LAST; state topics TRANSIENT_LOCAL depth 1, streams
+// VOLATILE with depth `stream_depth`.
+template <class Qos>
+void common_qos(Qos& q, TopicKind kind, int stream_depth) {
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
   unlimited_limits(q.resource_limits());
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   if (is_state_topic(kind)) {
@@ -114,9 +118,17 @@ fdds::DataWriterQos writer_qos(TopicKind kind, const fdds::Publisher& publisher)
     q.history().depth = 1;
   } else {
     q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    q.history().depth = kind == TopicKind::tasks ? kTaskWriterDepth : kResultWriterDepth;
+    q.history().depth = stream_depth;
   }
   q.resource_limits().allocated_samples = 16;
+}
+
+}  // namespace
+
+fdds::DataWriterQos writer_qos(TopicKind kind, const fdds::Publisher& publisher) {
+  fdds::DataWriterQos q = publisher.get_default_datawriter_qos();
+  common_qos(q, kind, kind == TopicKind::tasks ? kTaskWriterDepth : kResultWriterDepth);
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
   // A lost first transmission is repaired at the next heartbeat: 3 s by default,
   // which stalls a batch; 100 ms keeps repairs well under a flight's duration.
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
@@ -125,17 +137,7 @@ fdds::DataWriterQos writer_qos(TopicKind kind, const fdds::Publisher& publisher)
 
 fdds::DataReaderQos reader_qos(TopicKind kind, const fdds::Subscriber& subscriber) {
   fdds::DataReaderQos q = subscriber.get_default_datareader_qos();
-  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  unlimited_limits(q.resource_limits());
-  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  if (is_state_topic(kind)) {
-    q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-    q.history().depth = 1;
-  } else {
-    q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    q.history().depth = kStreamReaderDepth;
-  }
-  q.resource_limits().allocated_samples = 16;
+  common_qos(q, kind, kStreamReaderDepth);
   return q;
 }
 

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "common/cli.hpp"
 #include "common/chromosome.hpp"
 #include "common/config.hpp"
 #include "common/objective.hpp"
@@ -276,7 +277,7 @@ int main(int argc, char** argv) {
   collect->add_option("--out-labels", ca.out_labels, "Output labels .npy")->required();
   collect->add_option("--threads", ca.threads, "Flights in parallel (default: one per core)")->check(CLI::Range(0, 4096));
 
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
   try {
     if (*info) return cmd_info(info_path);
     if (*predict) return cmd_predict(pred_weights, pred_windows);

@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/dds.hpp"
 #include "tools/monitor_dds.hpp"
@@ -116,7 +117,7 @@ int run_once(DdsFeed& feed, const Options& o) {
 
 int run_follow(DdsFeed& feed, const Options& o) {
   std::fprintf(stderr, "flock-monitor: following domain %d (workers lost after %.1f s without a heartbeat)\n",
-               feed.domain(), o.lease_s * 1.5);
+               feed.domain(), feed.with_state([](MonitorState& s) { return s.lost_after_s(); }));
   while (!g_stop.load()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     const auto events = feed.with_state([&](MonitorState& s) {
@@ -219,7 +220,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 60.0));
   app.add_flag("--ascii", o.ascii,
                "Plain ASCII dashboard ('#' bars, \"Y\" for Upsilon); the default uses Unicode when the locale is UTF-8");
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
   if (o.json && !o.once && !o.follow) {
     std::fprintf(stderr, "flock-monitor: --json needs --once or --follow\n");
     return 2;

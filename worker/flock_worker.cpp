@@ -40,6 +40,7 @@
 #include <privflock_idl/status.h>
 #include <spdlog/spdlog.h>
 
+#include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/dds.hpp"
 #include "common/wire.hpp"
@@ -147,7 +148,7 @@ class Worker : public fdds::DataReaderListener {
       if (held_.count(key)) return;  // a repeat of a task this worker holds
       if (draining_)
         refuse = "worker " + id_ + " is stopping";
-      else if (static_cast<int>(queue_.size()) + running_ >= slots_ + prefetch_)
+      else if (static_cast<int>(queue_.size() + running_tasks_.size()) >= slots_ + prefetch_)
         refuse = "worker " + id_ + " has no free slot or queue place";
       else {
         held_.insert(key);
@@ -178,7 +179,6 @@ class Worker : public fdds::DataReaderListener {
       }
     Job job = std::move(*it);
     queue_.erase(it);
-    ++running_;
     running_tasks_.insert(key_of(job.task));
     last_started_run_ = job.task.run_id();
     return job;
@@ -219,7 +219,6 @@ class Worker : public fdds::DataReaderListener {
     bool next = false;
     {
       std::lock_guard lock(mutex_);
-      --running_;
       const TaskKey key = key_of(t);
       running_tasks_.erase(key);
       held_.erase(key);
@@ -293,7 +292,7 @@ class Worker : public fdds::DataReaderListener {
     idl::WorkerStatus s;
     {
       std::lock_guard lock(mutex_);
-      const int busy = running_ + static_cast<int>(queue_.size());
+      const int busy = static_cast<int>(running_tasks_.size() + queue_.size());
       s.busy(static_cast<std::uint32_t>(busy));
       s.free_slots(draining_ ? 0u : static_cast<std::uint32_t>(std::max(0, slots_ - busy)));
       s.prefetch(static_cast<std::uint32_t>(prefetch_));
@@ -327,7 +326,7 @@ class Worker : public fdds::DataReaderListener {
     for (auto& j : queued) hand_back(j.task, "worker " + id_ + " is stopping");
     for (;;) {
       std::unique_lock lock(mutex_);
-      if (running_ == 0) break;
+      if (running_tasks_.empty()) break;
       if (g_signals.load() > 1) {  // second signal: hand back what is still running
         std::vector<TaskKey> running(running_tasks_.begin(), running_tasks_.end());
         for (auto& k : running) handed_back_running_.insert(k);
@@ -355,7 +354,7 @@ class Worker : public fdds::DataReaderListener {
 
   int running_count() {
     std::lock_guard lock(mutex_);
-    return running_;
+    return static_cast<int>(running_tasks_.size());
   }
 
   void flush() {
@@ -389,9 +388,8 @@ class Worker : public fdds::DataReaderListener {
   std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Job> queue_;             // accepted, not started
-  int running_ = 0;
   std::set<TaskKey> held_;            // queued or running
-  std::set<TaskKey> running_tasks_;
+  std::set<TaskKey> running_tasks_;   // started, not finished
   std::set<TaskKey> handed_back_running_;
   std::string last_started_run_;      // run of the job started last (queue alternation)
   bool draining_ = false;
@@ -435,7 +433,7 @@ int main(int argc, char** argv) {
                  "Liveliness lease in seconds: coordinators treat this worker as dead when not heard from "
                  "for this long; heartbeats every lease/3 (default: 3)")
       ->check(CLI::Range(0.5, 600.0));
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
   if (o.name.find('\'') != std::string::npos) {
     std::fprintf(stderr, "--name must not contain a quote (')\n");
     return 2;

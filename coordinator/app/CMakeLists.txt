@@ -5,6 +5,7 @@ add_library(privflock_app STATIC
   coordinator_options.cpp
   flight_pool.cpp
   run_identity.cpp
+  run_start.cpp
   signal_stopper.cpp
 )
 target_include_directories(privflock_app PUBLIC "${PROJECT_SOURCE_DIR}")

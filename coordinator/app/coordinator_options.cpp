@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli.hpp"
+
 namespace privflock {
 
 std::optional<int> parse_coordinator_options(int argc, char** argv, CoordinatorOptions& o) {
@@ -46,11 +48,7 @@ std::optional<int> parse_coordinator_options(int argc, char** argv, CoordinatorO
   app.add_option("--log-level", o.log_level, "Log level: trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.get_formatter()->column_width(28);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const int code = parse_command_line(app, argc, argv); code >= 0) return code;
   if (!o.out_dir.empty() && !o.resume_dir.empty()) {
     std::cerr << "flock-coordinator: give either --out (a new run) or --resume (an existing one), not both\n";
     return 2;

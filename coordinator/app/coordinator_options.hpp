@@ -25,8 +25,8 @@ struct CoordinatorOptions {
 };
 
 // Parses the command line into `options`. Returns nullopt to go on, or the
-// exit code to leave with (0 after --help; the parser's code after an error,
-// which it has printed; 2 for --out with --resume).
+// exit code to leave with (0 after --help; 2 after a command-line error, which
+// it has printed, or for --out with --resume).
 std::optional<int> parse_coordinator_options(int argc, char** argv, CoordinatorOptions& options);
 
 }  // namespace privflock

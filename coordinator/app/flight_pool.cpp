@@ -40,6 +40,23 @@ SpawnSettings spawn_settings(const CoordinatorOptions& o, const Experiment& exp,
 
 }  // namespace
 
+void SpawnWatch::attach(Evaluator* ev) {
+  std::lock_guard lock(mutex_);
+  evaluator_ = ev;
+  if (ev && !why_.empty()) ev->request_stop();
+}
+
+void SpawnWatch::all_dead(const std::string& why) {
+  std::lock_guard lock(mutex_);
+  why_ = why;
+  if (evaluator_) evaluator_->request_stop();
+}
+
+std::string SpawnWatch::failure() const {
+  std::lock_guard lock(mutex_);
+  return why_;
+}
+
 FlightPool make_flight_pool(const CoordinatorOptions& o, const Experiment& exp, const std::string& dir,
                             const std::string& run_id) {
   FlightPool pool;
@@ -52,13 +69,18 @@ FlightPool make_flight_pool(const CoordinatorOptions& o, const Experiment& exp, 
   ps.profile = o.profile.empty() ? exp.cluster.profile : o.profile;
   ps.lease_s = exp.cluster.lease_s;
   ps.name = "flock-coordinator " + run_id;
-  if (o.spawn_workers > 0) pool.spawner = std::make_unique<WorkerSpawner>(spawn_settings(o, exp, ps, dir));
+  if (o.spawn_workers > 0) {
+    pool.watch = std::make_unique<SpawnWatch>();
+    pool.spawner = std::make_unique<WorkerSpawner>(spawn_settings(o, exp, ps, dir),
+                                                   [w = pool.watch.get()](const std::string& why) { w->all_dead(why); });
+  }
   auto dds = std::make_unique<DdsEvaluator>(ps, run_id, exp.cluster, expected_samples);
   pool.dds = dds.get();
   pool.publisher = std::make_unique<ProgressPublisher>(dds->participant(), run_id);
   // Every endpoint exists now: announce (dds::Participant starts disabled).
   dds->participant().enable();
   pool.evaluator = std::move(dds);
+  if (pool.watch) pool.watch->attach(pool.evaluator.get());
   spdlog::info("run id {} on DDS domain {}", run_id, ps.domain);
   return pool;
 }

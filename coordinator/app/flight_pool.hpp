@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "common/config.hpp"
@@ -16,8 +17,30 @@
 
 namespace privflock {
 
-// Members are destroyed publisher first, spawned workers last.
+// Why the spawned workers are gone, when they all are; it stops the
+// evaluator. Shared by the spawner's watcher thread and the run's thread.
+class SpawnWatch {
+ public:
+  void attach(Evaluator* ev);
+  void all_dead(const std::string& why);
+  // "" while workers are (or may be) running.
+  std::string failure() const;
+
+ private:
+  mutable std::mutex mutex_;
+  Evaluator* evaluator_ = nullptr;  // guarded by mutex_
+  std::string why_;                 // guarded by mutex_
+};
+
+// Members are destroyed publisher first, spawned workers last; the watch
+// lets go of the evaluator before it goes.
 struct FlightPool {
+  FlightPool() = default;
+  FlightPool(FlightPool&&) = default;
+  ~FlightPool() {
+    if (watch) watch->attach(nullptr);
+  }
+  std::unique_ptr<SpawnWatch> watch;              // with --spawn-workers
   std::unique_ptr<WorkerSpawner> spawner;         // --spawn-workers
   std::unique_ptr<Evaluator> evaluator;           // local or DDS
   DdsEvaluator* dds = nullptr;                    // evaluator, when on DDS

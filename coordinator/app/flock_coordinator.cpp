@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -17,6 +16,7 @@
 #include "coordinator/app/coordinator_options.hpp"
 #include "coordinator/app/flight_pool.hpp"
 #include "coordinator/app/run_identity.hpp"
+#include "coordinator/app/run_start.hpp"
 #include "coordinator/app/signal_stopper.hpp"
 #include "coordinator/files/checkpoint_file.hpp"
 #include "coordinator/run/progress_display.hpp"
@@ -28,13 +28,6 @@ namespace fs = std::filesystem;
 using namespace privflock;
 
 namespace {
-
-std::string default_out_dir(const Experiment& e) {
-  const std::time_t now = std::time(nullptr);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return "runs/" + e.name + "-" + stamp;
-}
 
 std::string fmt_score(const nlohmann::json& j, const char* key) {
   if (!j.is_object() || !j.contains(key) || j[key].is_null()) return "-";
@@ -54,19 +47,33 @@ void print_summary(const std::string& dir, const nlohmann::json& summary) {
             << "discriminator accuracy: " << fmt_score(summary["discriminator"], "accuracy") << "\n";
 }
 
-// Runs the experiment in `dir` (resuming from `checkpoint` when given) and
-// returns the exit code. Throws on runtime failures.
-int run(const CoordinatorOptions& o, const Experiment& exp, const std::string& dir,
-        const std::optional<CheckpointFile>& checkpoint, SignalStopper& stopper) {
-  // A fresh run, or a resume, cuts the logs back to what the checkpoint covers.
-  const LogOffsets offsets = checkpoint ? checkpoint_log_offsets(*checkpoint) : LogOffsets{};
-  RunDirectory run_dir(dir, &offsets);
-  FlightPool pool = make_flight_pool(o, exp, dir, run_id_for(dir));
+// What to say when the run stopped before its end (exit 130).
+void print_stopped(const CoordinatorOptions& o, const RunDirectory& run_dir) {
+  if (fs::exists(run_dir.checkpoint_path())) {
+    std::cerr << "flock-coordinator: stopped. The last checkpoint is in " << run_dir.checkpoint_path()
+              << "; continue with:\n";
+  } else {
+    std::cerr << "flock-coordinator: stopped before the first checkpoint (nothing to continue from yet); "
+                 "start it again from the beginning with:\n";
+  }
+  std::cerr << "  flock-coordinator " << o.experiment_path << " --resume " << run_dir.dir() << "\n";
+}
+
+// Runs the experiment as `start` says and returns the exit code. Throws on
+// runtime failures.
+int run(const CoordinatorOptions& o, const Experiment& exp, const RunStart& start, SignalStopper& stopper) {
+  RunDirectory run_dir(start.dir, start.checkpoint || start.fresh_start_in_place ? &start.logs : nullptr);
+  FlightPool pool = make_flight_pool(o, exp, start.dir, run_id_for(start.dir));
   // From here a signal stops the evaluator (also while waiting for workers);
   // detach before the evaluator goes, whichever way this scope is left.
   stopper.attach(pool.evaluator.get());
   const std::unique_ptr<SignalStopper, void (*)(SignalStopper*)> detach(&stopper,
                                                                        [](SignalStopper* s) { s->attach(nullptr); });
+  auto workers_failed = [&] {
+    const std::string why = pool.watch ? pool.watch->failure() : "";
+    if (!why.empty()) std::cerr << "flock-coordinator: " << why << "\n";
+    return !why.empty();
+  };
   ProgressDisplay display(ProgressDisplay::stderr_is_tty());
   RunLoop loop(exp, run_dir, *pool.evaluator, display);
   if (pool.publisher) {
@@ -77,24 +84,26 @@ int run(const CoordinatorOptions& o, const Experiment& exp, const std::string& d
     });
   }
   if (!wait_for_workers(pool, o, stopper)) {
+    if (workers_failed()) return 1;
     std::cerr << "flock-coordinator: stopped while waiting for workers; nothing was run\n";
     return 130;
   }
-  if (checkpoint) {
-    loop.restore(*checkpoint);
-    spdlog::info("resuming {} from its last checkpoint (phase {})", dir, to_string(checkpoint_phase(*checkpoint)));
+  if (start.checkpoint) {
+    loop.restore(*start.checkpoint);
+    spdlog::info("resuming {} from its last checkpoint (phase {})", start.dir,
+                 to_string(checkpoint_phase(*start.checkpoint)));
   }
-  spdlog::info("run \"{}\" in {}, flights on {}", exp.name, dir, pool.evaluator->describe());
+  spdlog::info("run \"{}\" in {}, flights on {}", exp.name, start.dir, pool.evaluator->describe());
   nlohmann::json summary;
   try {
     summary = loop.run();
   } catch (const EvaluationStopped&) {
     display.finish();
-    std::cerr << "flock-coordinator: stopped. The last checkpoint is in " << run_dir.checkpoint_path()
-              << "; continue with:\n  flock-coordinator " << o.experiment_path << " --resume " << dir << "\n";
+    if (workers_failed()) return 1;
+    print_stopped(o, run_dir);
     return 130;
   }
-  print_summary(dir, summary);
+  print_summary(start.dir, summary);
   return 0;
 }
 
@@ -107,28 +116,23 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
 
   Experiment exp;
+  RunStart start;
   try {
     exp = load_experiment(o.experiment_path);
+    start = plan_run_start(o, exp);
   } catch (const ConfigError& e) {
     std::cerr << "flock-coordinator: " << e.what() << "\n";
     return 2;
-  }
-  const std::string dir = o.resuming() ? o.resume_dir : (o.out_dir.empty() ? default_out_dir(exp) : o.out_dir);
-  const std::string ckpt_path = dir + "/checkpoint/state.ckpt";
-  if (!o.resuming() && fs::exists(ckpt_path)) {
-    std::cerr << "flock-coordinator: " << dir << " already holds a run (" << ckpt_path
-              << "); continue it with --resume " << dir << " or choose another --out\n";
+  } catch (const StartRefused& e) {
+    std::cerr << "flock-coordinator: " << e.what() << "\n";
     return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "flock-coordinator: " << e.what() << "\n";
+    return 1;
   }
-
   SignalStopper stopper;
   try {
-    std::optional<CheckpointFile> checkpoint;
-    if (o.resuming() && fs::exists(ckpt_path))
-      checkpoint = decode_checkpoint(read_file(ckpt_path), ckpt_path);
-    else if (o.resuming())
-      spdlog::warn("{} has no checkpoint yet: starting the run there from the beginning", dir);
-    return run(o, exp, dir, checkpoint, stopper);
+    return run(o, exp, start, stopper);
   } catch (const std::exception& e) {
     std::cerr << "flock-coordinator: " << e.what() << "\n";
     return 1;

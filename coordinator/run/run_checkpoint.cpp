@@ -55,21 +55,6 @@ const std::string& blob(const CheckpointFile& c, const char* name) {
   return it->second;
 }
 
-void check_identity(const CheckpointFile& c, const Experiment& e) {
-  const json& j = c.state;
-  const int version = j.is_object() ? j.value("version", 0) : 0;
-  if (version != kCheckpointVersion)
-    throw std::runtime_error("checkpoint version " + std::to_string(version) + " is not supported (this build reads " +
-                             std::to_string(kCheckpointVersion) + "); finish that run with the build that started it");
-  const std::string want = experiment_hash(e);
-  const std::string have = j.value("experiment_hash", std::string());
-  if (want != have) {
-    throw std::runtime_error("the checkpoint was written by experiment \"" + j.value("experiment_name", std::string("?")) +
-                             "\" (hash " + have + "), but this experiment file resolves to \"" + e.name + "\" (hash " +
-                             want + "); resume with the same experiment file, or start a new run");
-  }
-}
-
 void restore_state(const json& j, RunState& s) {
   s.phase = run_phase_from(j.at("phase").get<std::string>());
   s.next_task_id = j.at("next_task_id").get<std::uint64_t>();
@@ -86,6 +71,22 @@ void restore_state(const json& j, RunState& s) {
 }  // namespace
 
 std::string experiment_hash(const Experiment& e) { return fnv1a_hex(to_json(e).dump()); }
+
+void check_checkpoint_identity(const CheckpointFile& c, const Experiment& e) {
+  const json& j = c.state;
+  const int version = j.is_object() ? j.value("version", 0) : 0;
+  if (version != kCheckpointVersion)
+    throw std::runtime_error("checkpoint version " + std::to_string(version) + " is not supported (this build reads " +
+                             std::to_string(kCheckpointVersion) + "); finish that run with the build that started it");
+  const std::string want = experiment_hash(e);
+  const std::string have = j.value("experiment_hash", std::string());
+  if (want != have) {
+    throw std::runtime_error("the checkpoint was written by experiment \"" + j.value("experiment_name", std::string("?")) +
+                             "\" (hash " + have + "), but this experiment file resolves to \"" + e.name + "\" (hash " +
+                             want + "); resume with the same experiment file, or start a new run");
+  }
+}
+
 
 std::string encode_run_checkpoint(const Experiment& e, const RunCheckpointParts& p, double run_wall_s,
                                   const LogOffsets& logs) {
@@ -116,7 +117,7 @@ std::string encode_run_checkpoint(const Experiment& e, const RunCheckpointParts&
 
 void restore_run_checkpoint(const CheckpointFile& c, const Experiment& e, RunState& state, GeneticAlgorithm& ga,
                             PopulationBook& book, Adversary& adversary) {
-  check_identity(c, e);
+  check_checkpoint_identity(c, e);
   try {
     restore_state(c.state, state);
     ga = GeneticAlgorithm::from_json(c.state.at("ga"));

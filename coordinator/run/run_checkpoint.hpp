@@ -49,6 +49,10 @@ struct RunCheckpointParts {
 std::string encode_run_checkpoint(const Experiment& e, const RunCheckpointParts& parts, double run_wall_s,
                                   const LogOffsets& logs);
 
+// Throws std::runtime_error when `c` is of another version or was written by
+// another experiment (naming both); reads nothing else.
+void check_checkpoint_identity(const CheckpointFile& c, const Experiment& e);
+
 // Restores every part from `c`. Throws std::runtime_error when the checkpoint
 // is of another version or another experiment (naming both), or malformed.
 void restore_run_checkpoint(const CheckpointFile& c, const Experiment& e, RunState& state, GeneticAlgorithm& ga,

@@ -51,3 +51,9 @@ add_test(NAME multihost
 # RUN_SERIAL: it starts many processes and is timing-sensitive; alone it is far less loaded.
 # Labelled "multihost": `make test-multihost` runs only this test.
 set_tests_properties(multihost PROPERTIES TIMEOUT 420 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS multihost)
+
+# Hostile input (issue 17): damaged logs, refused resumes, unsafe names,
+# special files as outputs, a worker that cannot start, command-line errors.
+add_test(NAME hostile_input
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
+set_tests_properties(hostile_input PROPERTIES TIMEOUT 300)

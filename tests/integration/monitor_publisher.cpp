@@ -18,6 +18,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <privflock_idl/status.h>
 
+#include "common/cli.hpp"
 #include "common/dds.hpp"
 
 namespace {
@@ -90,7 +91,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "Exit after this many seconds (0 = at a signal)");
   app.add_option("--wait-readers", o.wait_readers,
                  "Start publishing only once this many progress readers matched (at most 30 s)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
 
