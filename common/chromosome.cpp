@@ -9,8 +9,8 @@ namespace privflock {
 
 const std::array<GeneInfo, kGeneCount> kGeneSchema{{
     {"spread", 1.0, 2.0},
-    {"leader_x", -1.0, 1.0},
     {"leader_y", -1.0, 1.0},
+    {"leader_x", -1.0, 1.0},
     {"omega", 0.5, 1.5},
     {"leader_sep_weight", 0.0, 1.0},
     {"leader_ali_weight", 0.0, 1.0},
@@ -30,7 +30,7 @@ namespace {
 
 // Field pointers in schema order, so struct <-> vector stays one table.
 constexpr std::array<double Genes::*, kGeneCount> kFields{
-    &Genes::spread,           &Genes::leader_x,          &Genes::leader_y,
+    &Genes::spread,           &Genes::leader_y,          &Genes::leader_x,
     &Genes::omega,            &Genes::leader_sep_weight, &Genes::leader_ali_weight,
     &Genes::leader_coh_weight, &Genes::leader_sep_cutoff_m, &Genes::leader_ali_radius_m,
     &Genes::leader_coh_radius_m, &Genes::sep_weight,     &Genes::ali_weight,

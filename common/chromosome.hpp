@@ -24,8 +24,11 @@ extern const std::array<GeneInfo, kGeneCount> kGeneSchema;
 // Named view of a chromosome. Field order = schema order.
 struct Genes {
   double spread = 1.0;              // lattice spacing multiplier, [1, 2]
-  double leader_x = 0.0;            // i_l^x, leader position in formation, [-1, 1]
-  double leader_y = 0.0;            // i_l^y, [-1, 1]
+  // The leader's place in the formation, as the reference maps its genes 1
+  // and 2 ("frontness", "sideness"): gene 1 picks across the direction of
+  // travel (y), gene 2 along it (x).
+  double leader_y = 0.0;            // gene 1, i_l^y, [-1, 1]
+  double leader_x = 0.0;            // gene 2, i_l^x, [-1, 1]
   double omega = 1.0;               // ω, leader's trajectory-following weight, [0.5, 1.5]
   double leader_sep_weight = 0.3;   // [0, 1]
   double leader_ali_weight = 0.3;   // [0, 1]

@@ -77,12 +77,15 @@ struct EnumName {
 };
 
 enum class TrajectoryKind { line, sine, chevron };
+enum class ContactModel { crash, elastic };
 enum class Selection { truncated, tournament };
 enum class Crossover { single_point, sbx };
 enum class Mutation { uniform, polynomial };
 
 inline constexpr EnumName<TrajectoryKind> kTrajectoryNames[]{
     {TrajectoryKind::line, "line"}, {TrajectoryKind::sine, "sine"}, {TrajectoryKind::chevron, "chevron"}};
+inline constexpr EnumName<ContactModel> kContactNames[]{{ContactModel::crash, "crash"},
+                                                        {ContactModel::elastic, "elastic"}};
 inline constexpr EnumName<Selection> kSelectionNames[]{{Selection::truncated, "truncated"},
                                                        {Selection::tournament, "tournament"}};
 inline constexpr EnumName<Crossover> kCrossoverNames[]{{Crossover::single_point, "single"}, {Crossover::sbx, "sbx"}};
@@ -90,6 +93,7 @@ inline constexpr EnumName<Mutation> kMutationNames[]{{Mutation::uniform, "unifor
                                                      {Mutation::polynomial, "polynomial"}};
 
 constexpr std::span<const EnumName<TrajectoryKind>> enum_names(TrajectoryKind) { return kTrajectoryNames; }
+constexpr std::span<const EnumName<ContactModel>> enum_names(ContactModel) { return kContactNames; }
 constexpr std::span<const EnumName<Selection>> enum_names(Selection) { return kSelectionNames; }
 constexpr std::span<const EnumName<Crossover>> enum_names(Crossover) { return kCrossoverNames; }
 constexpr std::span<const EnumName<Mutation>> enum_names(Mutation) { return kMutationNames; }
@@ -184,6 +188,7 @@ struct FlightConfig {
   int robots = 9;
   TrajectoryKind trajectory = TrajectoryKind::sine;
   TrajectoryShape trajectory_shape;
+  ContactModel contact = ContactModel::crash;
   double climb_s = 3.0;
   double min_altitude_m = 6.0;
   double max_altitude_m = 12.0;
@@ -204,6 +209,8 @@ struct FlightConfig {
     v("robots", s.robots, Range::closed(2, 1000), "", "team size N");
     v("trajectory", s.trajectory, AnyValue{}, "", "the leader's reference trajectory");
     v("trajectory_shape", s.trajectory_shape, "geometry of the leader's reference trajectories");
+    v("contact", s.contact, AnyValue{}, "",
+      "what touching does: crash (a robot touching another or the ground after take-off falls) or elastic");
     v("climb_s", s.climb_s, Range::closed(0, 60), "s", "phase 1: climb to random altitudes");
     v("min_altitude_m", s.min_altitude_m, Range::closed(0.5, 1000), "m", "lowest climb target");
     v("max_altitude_m", s.max_altitude_m, Range::closed("min_altitude_m", 1000), "m", "highest climb target");

@@ -16,6 +16,7 @@ namespace privflock {
 struct FlightSpec {
   FlightConfig flight;           // world, robots, phases, rates, trajectory
   Genes genes;                   // the controller being evaluated
+  int leader_id = -1;            // the leader's robot index; -1: the one the genes' leader position picks
   double observation_hz = 2.0;   // discriminator sampling rate f_D (Hz)
   std::uint64_t seed = 0;        // all randomness of the flight
 };
@@ -36,6 +37,11 @@ struct FlightStats {
   int collisions = 0;              // robot-robot contact onsets over the whole flight
   double min_separation_m = 0;     // smallest centre distance after the cut-off
   double connected_fraction = 0;   // share of samples whose proximity graph is connected
+  // Contacts and crashes over the whole flight (docs/design.md "Flight model").
+  int contact_steps = 0;           // physics steps in which some robot pair touched (both contact models)
+  int crashed_robots = 0;          // robots crashed by the end (contact model crash)
+  double first_crash_s = -1;       // time of the first crash from the start of the flight, -1: none
+  bool leader_crashed = false;
 };
 
 enum class FlightStatus { ok, error };

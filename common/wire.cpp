@@ -12,9 +12,16 @@ constexpr double FlightStats::* kStatFields[] = {
     &FlightStats::alignment_mean,   &FlightStats::alignment_var,      &FlightStats::speed_mean_mps,
     &FlightStats::speed_var,        &FlightStats::spacing_mean_m,     &FlightStats::spacing_var,
     &FlightStats::spacing_var_mean, &FlightStats::tracking_error_mean_m, &FlightStats::tracking_error_var,
-    &FlightStats::min_separation_m, &FlightStats::connected_fraction,
+    &FlightStats::min_separation_m, &FlightStats::connected_fraction, &FlightStats::first_crash_s,
 };
-static_assert(std::size(kStatFields) + 1 == kWireStatsCount, "stats = doubles + collisions");
+constexpr int FlightStats::* kCountFields[] = {
+    &FlightStats::collisions,
+    &FlightStats::contact_steps,
+    &FlightStats::crashed_robots,
+};
+// After the doubles and the counts: leader_crashed (0 or 1).
+static_assert(std::size(kStatFields) + std::size(kCountFields) + 1 == kWireStatsCount,
+              "stats = doubles, counts, leader_crashed");
 
 }  // namespace
 
@@ -24,6 +31,7 @@ idl::FlightSpec to_idl(const FlightSpec& spec) {
   w.observation_hz(spec.observation_hz);
   w.seed(spec.seed);
   w.genes(to_vector(spec.genes));
+  w.leader_id(spec.leader_id);
   return w;
 }
 
@@ -43,6 +51,10 @@ FlightSpec from_idl(const idl::FlightSpec& w) {
   // The hand-tuned controller's radii lie outside the GA's bounds, so bounds are
   // the GA's business; the wire checks count and finiteness.
   spec.genes = genes_from_vector_unbounded(w.genes());
+  if (w.leader_id() < -1 || w.leader_id() >= spec.flight.robots)
+    throw ConfigError("spec.leader_id must be -1 or in [0, " + std::to_string(spec.flight.robots - 1) + "], got " +
+                      std::to_string(w.leader_id()));
+  spec.leader_id = w.leader_id();
   return spec;
 }
 
@@ -54,7 +66,8 @@ idl::FlightResult to_idl(const FlightResult& r) {
   std::vector<double> stats;
   stats.reserve(kWireStatsCount);
   for (auto field : kStatFields) stats.push_back(r.stats.*field);
-  stats.push_back(static_cast<double>(r.stats.collisions));
+  for (auto field : kCountFields) stats.push_back(static_cast<double>(r.stats.*field));
+  stats.push_back(r.stats.leader_crashed ? 1.0 : 0.0);
   w.stats(std::move(stats));
   w.robots(static_cast<std::uint32_t>(r.robots));
   w.observation_samples(static_cast<std::uint32_t>(r.observation_samples));
@@ -70,8 +83,12 @@ FlightResult from_idl(const idl::FlightResult& w) {
   if (w.status() == idl::RESULT_HANDED_BACK && r.error.empty()) r.error = "handed back";
   r.leader_id = w.leader_id();
   const auto& s = w.stats();
-  for (std::size_t i = 0; i < std::size(kStatFields) && i < s.size(); ++i) r.stats.*kStatFields[i] = s[i];
-  if (s.size() == kWireStatsCount) r.stats.collisions = static_cast<int>(s.back());
+  if (s.size() == kWireStatsCount) {  // result_problem() refuses any other size
+    std::size_t k = 0;
+    for (auto field : kStatFields) r.stats.*field = s[k++];
+    for (auto field : kCountFields) r.stats.*field = static_cast<int>(s[k++]);
+    r.stats.leader_crashed = s[k] != 0.0;
+  }
   r.robots = static_cast<int>(w.robots());
   r.observation_samples = static_cast<int>(w.observation_samples());
   r.observations = w.observations();

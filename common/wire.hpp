@@ -11,7 +11,7 @@
 namespace privflock {
 
 // Number of doubles in idl::FlightResult::stats (FlightStats, fixed order).
-inline constexpr std::size_t kWireStatsCount = 12;
+inline constexpr std::size_t kWireStatsCount = 16;
 
 idl::FlightSpec to_idl(const FlightSpec& spec);
 // Throws ConfigError naming the bad field (flight JSON, gene, rate) on an invalid spec.

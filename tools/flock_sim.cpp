@@ -43,6 +43,10 @@ json stats_json(const FlightStats& s) {
           {"tracking_error_mean_m", s.tracking_error_mean_m},
           {"tracking_error_var", s.tracking_error_var},
           {"collisions", s.collisions},
+          {"contact_steps", s.contact_steps},
+          {"crashed_robots", s.crashed_robots},
+          {"first_crash_s", s.first_crash_s < 0 ? json(nullptr) : json(s.first_crash_s)},
+          {"leader_crashed", s.leader_crashed},
           {"min_separation_m", s.min_separation_m},
           {"connected_fraction", s.connected_fraction}};
 }
@@ -72,8 +76,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions& o) {
       ->check(CLI::ExistingFile);
   auto* genes_opt = app.add_option(
       "--genes", o.genes_text,
-      "Controller to fly: a JSON array of the 16 genes in schema order (spread, leader_x, "
-      "leader_y, omega, leader sep/ali/coh weights, leader sep cut-off, leader ali/coh radii, "
+      "Controller to fly: a JSON array of the 16 genes in schema order (spread, leader_y, "
+      "leader_x, omega, leader sep/ali/coh weights, leader sep cut-off, leader ali/coh radii, "
       "follower sep/ali/coh weights, follower sep cut-off, follower ali/coh radii); checked "
       "against the GA's bounds unless --unbounded");
   auto* hand_opt = app.add_flag("--hand-tuned", o.hand_tuned, "Fly the paper's hand-tuned controller (the default)");
@@ -86,13 +90,13 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions& o) {
                  "experiment's seed");
   app.add_option("--csv", o.csv_path,
                  "Write the full-rate trajectory (flight.sample_hz, whole flight) to this CSV file: "
-                 "t,robot,x,y,z,vx,vy,vz,is_leader,tracking_error");
+                 "t,robot,x,y,z,vx,vy,vz,is_leader,crashed,tracking_error");
   app.add_option("--robots", o.robots, "Number of robots N; overrides flight.robots")->check(CLI::Range(2, 1000));
   app.add_option("--leader-x", o.leader_x,
-                 "Leader's position in the formation, i_l^x in [-1, 1] (default 0); overrides the gene")
+                 "Leader's place along the direction of travel (x) in the formation, i_l^x in [-1, 1] (default 0); overrides gene 2")
       ->check(CLI::Range(-1.0, 1.0));
   app.add_option("--leader-y", o.leader_y,
-                 "Leader's position in the formation, i_l^y in [-1, 1] (default 0); overrides the gene")
+                 "Leader's place across the direction of travel (y) in the formation, i_l^y in [-1, 1] (default 0); overrides gene 1")
       ->check(CLI::Range(-1.0, 1.0));
   if (const int code = parse_command_line(app, argc, argv); code >= 0) return code;
   return std::nullopt;

@@ -5,22 +5,28 @@
 
 namespace privflock {
 
-std::vector<Vec3> lattice_formation(int n, double spacing_m) {
+std::vector<Vec3> diamond_formation(int n, double spacing_m) {
   std::vector<Vec3> out;
   if (n < 2 || !(spacing_m > 0.0)) return out;
-  int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
-  while (cols * cols < n) ++cols;  // guard against sqrt rounding
-  while ((cols - 1) * (cols - 1) >= n) --cols;
-  const int rows = (n + cols - 1) / cols;
-  out.reserve(static_cast<std::size_t>(n));
-  const double half_width = 0.5 * (cols - 1) * spacing_m;
-  const double half_height = 0.5 * (rows - 1) * spacing_m;
-  for (int i = 0; i < n; ++i) {
-    const int row = i / cols;
-    const int col = i % cols;
-    const int in_row = std::min(cols, n - row * cols);
-    const double row_offset = 0.5 * (cols - in_row) * spacing_m;  // centres a short row
-    out.push_back({col * spacing_m + row_offset - half_width, row * spacing_m - half_height, 0.0});
+  int k = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  while (k * k < n) ++k;  // guard against sqrt rounding
+  while ((k - 1) * (k - 1) >= n) --k;
+  const double h = spacing_m / std::sqrt(2.0);
+  auto place = [&](int a, int b) { out.push_back({(a + b) * h, (b - a) * h, 0.0}); };
+  for (int offset = 0; offset < k && static_cast<int>(out.size()) < n; ++offset) {
+    for (int a = 0; a + offset < k && static_cast<int>(out.size()) < n; ++a) place(a, a + offset);
+    if (offset == 0) continue;
+    for (int b = 0; b + offset < k && static_cast<int>(out.size()) < n; ++b) place(b + offset, b);
+  }
+  double lo_x = out[0].x, hi_x = out[0].x, lo_y = out[0].y, hi_y = out[0].y;
+  for (const Vec3& p : out) {
+    lo_x = std::min(lo_x, p.x), hi_x = std::max(hi_x, p.x);
+    lo_y = std::min(lo_y, p.y), hi_y = std::max(hi_y, p.y);
+  }
+  const double cx = lo_x + 0.5 * (hi_x - lo_x), cy = lo_y + 0.5 * (hi_y - lo_y);
+  for (Vec3& p : out) {
+    p.x -= cx;
+    p.y -= cy;
   }
   return out;
 }

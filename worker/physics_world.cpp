@@ -85,6 +85,25 @@ class TranslationalWorld : public btDiscreteDynamicsWorld {
     }
   }
 
+  // The solver visits manifolds in the dispatcher's order, which records when
+  // each pair's bounding boxes began to overlap (a broadphase history that
+  // free-flight steps skip). Sorting them by their robots' indices first makes
+  // a step's result a function of the bodies' state alone.
+  void calculateSimulationIslands() override {
+    btDispatcher* d = getDispatcher();
+    const int n = d->getNumManifolds();
+    if (n > 1) {
+      btPersistentManifold** m = d->getInternalManifoldPointer();
+      auto key = [](const btPersistentManifold* mf) {
+        const int a = mf->getBody0()->getUserIndex(), b = mf->getBody1()->getUserIndex();
+        return std::pair(std::min(a, b), std::max(a, b));
+      };
+      std::sort(m, m + n, [&](const btPersistentManifold* x, const btPersistentManifold* y) { return key(x) < key(y); });
+      for (int i = 0; i < n; ++i) m[i]->m_index1a = i;
+    }
+    btDiscreteDynamicsWorld::calculateSimulationIslands();
+  }
+
   // Bullet only builds predictive contacts for CCD, which is off.
   void createPredictiveContacts(btScalar) override {
     for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i)
@@ -144,9 +163,18 @@ struct PhysicsWorld::Impl {
   }
 };
 
+// How far beyond touching a possible contact hands the step to Bullet (m);
+// well above Bullet's contact breaking threshold (0.02 m).
+constexpr double kContactMarginM = 0.1;
+
 PhysicsWorld::PhysicsWorld(const RobotModel& robot, std::span<const Vec3> initial_positions,
                            double physics_hz)
-    : dt_s_(1.0 / physics_hz) {
+    : dt_s_(1.0 / physics_hz),
+      radius_m_(robot.radius_m),
+      // |F/m + g| of a flying robot is at most the clamped command plus drag; a
+      // falling one's is gravity plus drag; drag at most at the divergence speed.
+      max_accel_mps2_(1.5 * (std::max(std::hypot(robot.max_accel_mps2, robot.max_vertical_accel_mps2), kGravityMps2) +
+                             robot.drag_per_s * kDivergenceSpeedFactor * robot.max_speed_mps)) {
   disable_bullet_profiler();
   // A robot cannot reach the ground within a few steps from above this height.
   const double reach_m = std::max(0.25, 4.0 * robot.max_speed_mps * dt_s_);
@@ -207,16 +235,102 @@ void PhysicsWorld::read_state(std::span<Vec3> p, std::span<Vec3> v) const {
 
 void PhysicsWorld::set_velocity(int i, const Vec3& v_W) {
   impl_->bodies[static_cast<std::size_t>(i)]->setLinearVelocity(bt(v_W));
+  free_steps_left_ = 0;  // the bound no longer holds
 }
+
+void PhysicsWorld::rest(int i, const Vec3& p_W) {
+  btRigidBody* b = impl_->bodies[static_cast<std::size_t>(i)].get();
+  if (b->isStaticObject()) return;
+  impl_->world.removeRigidBody(b);
+  b->getWorldTransform().setOrigin(bt(p_W));
+  b->setMassProps(0.0, btVector3(0, 0, 0));
+  b->setLinearVelocity(btVector3(0, 0, 0));
+  b->clearForces();
+  b->setCollisionFlags(b->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+  impl_->world.addRigidBody(b);
+  free_steps_left_ = 0;
+}
+
+bool PhysicsWorld::resting(int i) const { return impl_->bodies[static_cast<std::size_t>(i)]->isStaticObject(); }
 
 void PhysicsWorld::apply_force(int i, const Vec3& f_W) {
   impl_->bodies[static_cast<std::size_t>(i)]->applyCentralForce(bt(f_W));
 }
 
 void PhysicsWorld::step() {
-  impl_->world.stepSimulation(dt_s_, 0, dt_s_);
+  if (always_bullet_ || contact_possible()) {
+    impl_->world.stepSimulation(dt_s_, 0, dt_s_);
+    ++bullet_steps_;
+    ++step_;
+    update_contacts();
+    return;
+  }
+  free_flight_step();
   ++step_;
-  update_contacts();
+  active_.clear();  // no pair is near: Bullet would have dropped every contact
+  touching_.clear();
+  contact_points_ = false;
+}
+
+// Bullet's step for a body without contacts: applyGravity adds m g (m = 1 /
+// inverse mass, as btRigidBody::setGravity computes it) to the accumulated
+// force; the solver's external impulse is force * inverse mass * dt; the new
+// velocity is (velocity + zero contact impulse) + that; the origin moves by
+// velocity * dt (TranslationalWorld); forces are cleared.
+void PhysicsWorld::free_flight_step() {
+  const btVector3 no_contact_impulse(0, 0, 0);
+  for (auto& body : impl_->bodies) {
+    btRigidBody& b = *body;
+    if (b.isStaticObject()) continue;
+    const btScalar inv_mass = b.getInvMass();
+    const btVector3 force = b.getTotalForce() + b.getGravity() * (btScalar(1.0) / inv_mass) * b.getLinearFactor();
+    const btVector3 v = (b.getLinearVelocity() + no_contact_impulse) + force * inv_mass * dt_s_;
+    b.setLinearVelocity(v);
+    btTransform& t = b.getWorldTransform();
+    t.setOrigin(t.getOrigin() + v * dt_s_);
+    b.clearForces();
+  }
+}
+
+// Contact is impossible while every gap (pair: centre distance - 2 r; ground:
+// altitude - r, less the margin) exceeds what the bodies can close: speed t +
+// acceleration t² / 2 each. The O(N²) check runs again only when the closest
+// gap could have closed.
+bool PhysicsWorld::contact_possible() {
+  if (free_steps_left_ > 0) {
+    --free_steps_left_;
+    return false;
+  }
+  if (contact_points_) return true;  // Bullet holds contacts from the last step: it keeps the step
+  const auto& bodies = impl_->bodies;
+  const std::size_t n = bodies.size();
+  double min_t = INFINITY;  // earliest time any gap could close (s)
+  auto time_to_close = [](double gap, double speed, double accel) {
+    if (gap <= 0) return 0.0;
+    if (accel <= 0) return speed > 0 ? gap / speed : INFINITY;
+    return (std::sqrt(speed * speed + 2.0 * accel * gap) - speed) / accel;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const btRigidBody& a = *bodies[i];
+    const bool a_static = a.isStaticObject();
+    const btVector3& pa = a.getWorldTransform().getOrigin();
+    const double va = a.getLinearVelocity().length();
+    const double aa = a_static ? 0.0 : max_accel_mps2_;
+    if (!a_static)
+      min_t = std::min(min_t, time_to_close(pa.z() - radius_m_ - kContactMarginM, std::fabs(a.getLinearVelocity().z()), aa));
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const btRigidBody& b = *bodies[j];
+      if (a_static && b.isStaticObject()) continue;
+      const double gap = (b.getWorldTransform().getOrigin() - pa).length() - 2.0 * radius_m_ - kContactMarginM;
+      const double ab = b.isStaticObject() ? 0.0 : max_accel_mps2_;
+      min_t = std::min(min_t, time_to_close(gap, va + b.getLinearVelocity().length(), aa + ab));
+    }
+  }
+  // One step is taken now: free for the whole of it only if no gap closes within it.
+  const double steps = min_t / dt_s_;
+  if (!(steps > 2.0)) return true;
+  free_steps_left_ = steps > 1e6 ? 1000000 : static_cast<long>(steps) - 2;
+  return false;
 }
 
 std::size_t PhysicsWorld::pair_index(int a, int b) const {
@@ -230,27 +344,32 @@ std::size_t PhysicsWorld::pair_index(int a, int b) const {
 void PhysicsWorld::update_contacts() {
   btCollisionDispatcher& d = impl_->dispatcher;
   active_next_.clear();
+  touching_.clear();
+  contact_points_ = false;
   const int manifolds = d.getNumManifolds();
   for (int m = 0; m < manifolds; ++m) {
     const btPersistentManifold* mf = d.getManifoldByIndexInternal(m);
     const int points = mf->getNumContacts();
     if (points == 0) continue;
+    contact_points_ = true;
     const int a = mf->getBody0()->getUserIndex();
     const int b = mf->getBody1()->getUserIndex();
     if (a < 0 || b < 0 || a == b) continue;
+    double closest = INFINITY;
+    for (int k = 0; k < points; ++k) closest = std::min(closest, mf->getContactPoint(k).getDistance());
+    if (closest <= kTouchToleranceM) touching_.emplace_back(std::min(a, b), std::max(a, b));
     const std::size_t idx = pair_index(a, b);
     long& seen = pair_seen_step_[idx];
     if (seen == step_) continue;  // already handled this step
     if (seen != step_ - 1) {      // not in contact before: needs a penetrating point
-      bool penetrating = false;
-      for (int k = 0; k < points; ++k) penetrating |= mf->getContactPoint(k).getDistance() <= 0.0;
-      if (!penetrating) continue;
+      if (!(closest <= 0.0)) continue;
       ++onsets_;
     }
     seen = step_;
     active_next_.push_back(idx);
   }
   active_.swap(active_next_);
+  std::sort(touching_.begin(), touching_.end());
 }
 
 }  // namespace privflock

@@ -4,14 +4,22 @@
 // disabled, deterministic overlapping pairs, fixed steps, single thread.
 //
 // Robots do not rotate (angular factor 0): they are point masses with a
-// collision radius, frictionless and without restitution. Robot-ground pairs are skipped in the
-// narrow phase while the robot is well above the ground (an exact shortcut: such a pair has no
-// contact points), which keeps a flying flock's step cost near that of the
-// robots alone.
+// collision radius, frictionless and without restitution.
+//
+// Free flight: Bullet's work only matters where something can touch. While
+// no robot can come within a contact margin of another robot or of the
+// ground during the next steps (a bound from the robots' speeds and the
+// largest possible acceleration), step() integrates the robots itself with
+// the arithmetic Bullet's step applies to a body without contacts
+// (semi-implicit Euler: v += (F + m g) / m dt, x += v dt), bit for bit; near
+// a possible contact it hands the step to Bullet. Results are identical with
+// and without this shortcut (a test pins it). Robot-ground pairs are also
+// skipped in Bullet's narrow phase while a robot is well above the ground.
 #pragma once
 
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "common/config.hpp"
@@ -19,6 +27,9 @@
 #include "worker/vec3.hpp"
 
 namespace privflock {
+
+// Spheres closer than this beyond touching count as touching (m).
+inline constexpr double kTouchToleranceM = 0.005;
 
 class PhysicsWorld {
  public:
@@ -37,8 +48,23 @@ class PhysicsWorld {
   // Adds a force (N) for the next step only (each step clears forces).
   void apply_force(int i, const Vec3& f_W);
 
-  // One fixed step of 1 / physics_hz; then updates the contact bookkeeping.
+  // One fixed step of 1 / physics_hz (free flight or Bullet, see above); then
+  // updates the contact bookkeeping.
   void step();
+
+  // Makes robot i a static body at p_W, velocity zero: a crashed robot lying
+  // on the ground. Others still collide with it.
+  void rest(int i, const Vec3& p_W);
+  bool resting(int i) const;
+
+  // Robot pairs (a < b), sorted, whose spheres touch after the last step: a
+  // contact point at distance <= kTouchToleranceM. Empty after a free-flight step.
+  const std::vector<std::pair<int, int>>& touching_pairs() const { return touching_; }
+
+  // Steps Bullet took (the rest were free flight).
+  long bullet_steps() const { return bullet_steps_; }
+  // true: every step goes to Bullet (the reference for the shortcut's test).
+  void set_always_bullet(bool on) { always_bullet_ = on; }
 
   // Robot-robot contact onsets since construction: a pair starts a contact
   // when its manifold first holds a penetrating point (distance <= 0) and
@@ -53,9 +79,21 @@ class PhysicsWorld {
   void update_contacts();
   std::size_t pair_index(int a, int b) const;
 
+  // Whether a contact is possible within the next step; refreshes the bound
+  // on how many more steps are surely contact-free.
+  bool contact_possible();
+  void free_flight_step();
+
   std::unique_ptr<Impl> impl_;
   double dt_s_;
+  double radius_m_;
+  double max_accel_mps2_;     // bound on any robot's acceleration (thrust, gravity, drag)
   long step_ = 0;
+  long bullet_steps_ = 0;
+  long free_steps_left_ = 0;  // steps surely without contact (from the last bound)
+  bool always_bullet_ = false;
+  bool contact_points_ = false;  // some manifold held a contact point after the last step
+  std::vector<std::pair<int, int>> touching_;
   int onsets_ = 0;
   std::vector<long> pair_seen_step_;  // per pair (a < b): last step seen touching, -1 never
   std::vector<std::size_t> active_;   // pairs in contact

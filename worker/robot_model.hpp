@@ -12,6 +12,10 @@ namespace privflock {
 
 inline constexpr double kGravityMps2 = 9.81;
 
+// A robot faster than this factor times max_speed_mps has diverged (the
+// simulator ends the flight); physics bounds use it as the largest speed.
+inline constexpr double kDivergenceSpeedFactor = 10.0;
+
 // v_cmd clamped to max_speed_mps in magnitude.
 inline Vec3 clamp_speed(const Vec3& v_cmd, double max_speed_mps) {
   const double n2 = norm2(v_cmd);

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "common/flight.hpp"
+#include "worker/robot_model.hpp"
 #include "worker/vec3.hpp"
 
 namespace privflock {
@@ -66,6 +67,7 @@ struct TraceSample {
   Vec3 p_W;  // centre position (m)
   Vec3 v_W;  // linear velocity (m/s)
   bool is_leader = false;
+  bool crashed = false;         // crashed at or before this sample (contact model crash)
   double tracking_error_m = 0;  // leader during flocking only; 0 otherwise
 };
 
@@ -82,12 +84,15 @@ struct FlightTrace {
 // status == error with a message. The result (everything but wall_time_s) is a
 // pure function of the spec. When `trace` is given it is overwritten.
 // Thread-safe: flights share no state (one Bullet world per call).
-FlightResult simulate_flight(const FlightSpec& spec, FlightTrace* trace = nullptr);
+struct SimulatorOptions {
+  bool always_bullet = false;  // hand every physics step to Bullet (no free-flight shortcut): tests and benchmarks
+};
+FlightResult simulate_flight(const FlightSpec& spec, FlightTrace* trace = nullptr, const SimulatorOptions& options = {});
 
-// Divergence thresholds: a robot faster than this factor times max_speed_mps,
-// farther than kDivergenceDistanceM from the origin on any axis, or with a
-// non-finite state ends the flight with an error.
-inline constexpr double kDivergenceSpeedFactor = 10.0;
+// Divergence thresholds: a robot faster than kDivergenceSpeedFactor
+// (robot_model.hpp) times max_speed_mps, farther than kDivergenceDistanceM
+// from the origin on any axis, or with a non-finite state ends the flight
+// with an error.
 inline constexpr double kDivergenceDistanceM = 1e6;
 
 }  // namespace privflock

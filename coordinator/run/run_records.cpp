@@ -18,6 +18,10 @@ json metrics_of(const FlightStats& st, const ObjectiveConfig& objective) {
 
 json extras_of(const FlightStats& st) {
   return {{"collisions", st.collisions},
+          {"contact_steps", st.contact_steps},
+          {"crashed_robots", st.crashed_robots},
+          {"first_crash_s", st.first_crash_s < 0 ? json(nullptr) : json(st.first_crash_s)},
+          {"leader_crashed", st.leader_crashed},
           {"min_separation_m", st.min_separation_m},
           {"connected_fraction", st.connected_fraction},
           {"speed_mean_mps", st.speed_mean_mps},

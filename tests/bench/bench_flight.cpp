@@ -68,17 +68,19 @@ void BM_FlightHighAltitude(benchmark::State& state) {
 }
 
 // The same bodies (lattice at 3 m altitude, moving at 1 m/s), the same number of
-// steps, gravity compensation re-applied every step, nothing else.
+// steps, gravity compensation re-applied every step, nothing else: Bullet
+// steps every step (no free-flight shortcut), as a bare Bullet world would.
 void BM_BareWorld(benchmark::State& state) {
   const FlightSpec spec = default_spec(static_cast<int>(state.range(0)));
   const FlightConfig& f = spec.flight;
   const long steps = static_cast<long>(flight_seconds(f) * f.physics_hz + 0.5);
-  std::vector<Vec3> start = lattice_formation(f.robots, f.lattice_spacing_m);
+  std::vector<Vec3> start = diamond_formation(f.robots, f.lattice_spacing_m);
   for (Vec3& p : start) p.z = 3.0;
   const Vec3 hover{0.0, 0.0, f.robot.mass_kg * kGravityMps2};
   double simulated = 0.0;
   for (auto _ : state) {
     PhysicsWorld world(f.robot, start, f.physics_hz);
+    world.set_always_bullet(true);
     for (int i = 0; i < f.robots; ++i) world.set_velocity(i, {1.0, 0.0, 0.0});
     for (long s = 0; s < steps; ++s) {
       for (int i = 0; i < f.robots; ++i) world.apply_force(i, hover);

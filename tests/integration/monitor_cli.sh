@@ -194,7 +194,9 @@ real_run)
   "$MON" --follow --domain $d >"$tmp/follow.log" 2>/dev/null &
   pids+=($!)
   sleep 0.5
-  "$COORD" "$TINY" --spawn-workers 2 --worker-exe "$WORKER" --domain $d --out "$tmp/run" >"$tmp/coord.log" 2>&1 &
+  # Flights ten times longer than tiny's, so that the run lasts long enough for a snapshot mid-run.
+  sed 's/"flocking_s": 40/"flocking_s": 400/' "$TINY" > "$tmp/slow.json"
+  "$COORD" "$tmp/slow.json" --spawn-workers 2 --worker-exe "$WORKER" --domain $d --out "$tmp/run" >"$tmp/coord.log" 2>&1 &
   coord=$!
   pids+=($coord)
   end=$(( $(now_ms) + 60000 ))
@@ -207,7 +209,7 @@ real_run)
   done
   cat "$tmp/out.json"; echo
   check "$tmp/out.json" '.runs[0] | .experiment_name == "tiny" and .generations_total == 8 and .flights_total > 0
-                         and (.best_genetic_history | length) as $h | ($h == .generation or $h == .generation - 1)'
+                         and (.best_genetic_history | length) as $h | ($h == .generation or $h == .generation + 1)'
   rc=0
   for _ in $(seq 1 900); do kill -0 $coord 2>/dev/null || break; sleep 0.1; done
   ! kill -0 $coord 2>/dev/null || fail "flock-coordinator still running after 90 s"

@@ -7,6 +7,8 @@
 #include <limits>
 
 #include "common/chromosome.hpp"
+#include "common/objective.hpp"
+#include "common/wire.hpp"
 #include "worker/simulator.hpp"
 
 namespace privflock {
@@ -28,8 +30,13 @@ FlightSpec quick_spec(std::uint64_t seed = 11) {
   return spec;
 }
 
+// Bit-identical statistics (compared in their wire form: struct padding aside).
 bool same_stats(const FlightStats& a, const FlightStats& b) {
-  return std::memcmp(&a, &b, sizeof(FlightStats)) == 0;
+  FlightResult ra, rb;
+  ra.stats = a;
+  rb.stats = b;
+  const auto wa = to_idl(ra).stats(), wb = to_idl(rb).stats();
+  return wa.size() == wb.size() && std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(double)) == 0;
 }
 
 // The default schedule: S = 241 observation samples and 1201 metric samples,
@@ -57,7 +64,7 @@ TEST(Simulator, HandTunedFlightFlocks) {
     ASSERT_EQ(r.status, FlightStatus::ok) << r.error;
     SCOPED_TRACE(to_string(kind));
     EXPECT_EQ(r.robots, 9);
-    EXPECT_EQ(r.leader_id, 4);
+    EXPECT_EQ(r.leader_id, 1);  // the diamond's centre
     EXPECT_EQ(r.observation_samples, 241);
     EXPECT_EQ(r.observations.size(), 241u * 9u * 3u);
     const FlightStats& s = r.stats;
@@ -87,6 +94,127 @@ TEST(Simulator, SameSpecIsBitIdentical) {
             0);
   EXPECT_TRUE(same_stats(a.stats, b.stats));
   EXPECT_EQ(a.leader_id, b.leader_id);
+}
+
+// The free-flight shortcut is exact: every trajectory, with noise, flown with
+// and without it gives bit-identical stats and observations.
+TEST(Simulator, FreeFlightShortcutIsExact) {
+  for (TrajectoryKind kind : {TrajectoryKind::line, TrajectoryKind::sine, TrajectoryKind::chevron}) {
+    FlightSpec spec = quick_spec(31);
+    spec.flight.trajectory = kind;
+    spec.genes = hand_tuned_genes(0.4, -0.3);
+    spec.flight.noise.actuation_std_mps = 0.05;
+    SimulatorOptions bullet;
+    bullet.always_bullet = true;
+    const FlightResult a = simulate_flight(spec);
+    const FlightResult b = simulate_flight(spec, nullptr, bullet);
+    ASSERT_EQ(a.status, FlightStatus::ok) << a.error;
+    ASSERT_EQ(a.observations.size(), b.observations.size());
+    EXPECT_EQ(std::memcmp(a.observations.data(), b.observations.data(), a.observations.size() * sizeof(float)), 0)
+        << to_string(kind);
+    EXPECT_TRUE(same_stats(a.stats, b.stats)) << to_string(kind);
+  }
+}
+
+// A controller that collapses the flock: cohesion far above separation, a
+// short separation cut-off.
+Genes collapsing_genes() {
+  Genes g = hand_tuned_genes(0.0, 0.0);
+  g.sep_weight = 0.5;
+  g.sep_cutoff_m = 1.0;
+  g.coh_weight = 1.5;
+  g.coh_radius_m = 20.0;
+  g.leader_sep_weight = 0.0;
+  g.leader_coh_weight = 2.0;
+  return g;
+}
+
+// The shortcut stays exact when robots touch again and again (elastic
+// contacts, manifolds made and dropped) and when they crash, fall and come to
+// rest: bit-identical to Bullet every step.
+TEST(Simulator, FreeFlightShortcutIsExactThroughContacts) {
+  for (ContactModel contact : {ContactModel::elastic, ContactModel::crash}) {
+    FlightSpec spec = quick_spec(5);
+    spec.genes = collapsing_genes();
+    spec.flight.contact = contact;
+    SimulatorOptions bullet;
+    bullet.always_bullet = true;
+    const FlightResult a = simulate_flight(spec);
+    const FlightResult b = simulate_flight(spec, nullptr, bullet);
+    ASSERT_EQ(a.status, FlightStatus::ok) << a.error;
+    ASSERT_GT(a.stats.contact_steps, 5) << "the controller was meant to make robots touch";
+    EXPECT_EQ(std::memcmp(a.observations.data(), b.observations.data(), a.observations.size() * sizeof(float)), 0)
+        << to_string(contact);
+    EXPECT_TRUE(same_stats(a.stats, b.stats)) << to_string(contact);
+  }
+}
+
+// The hand-tuned controller never crashes: every trajectory, several seeds and
+// leader positions, not a single touching step.
+TEST(Simulator, HandTunedControllerNeverCrashes) {
+  for (TrajectoryKind kind : {TrajectoryKind::line, TrajectoryKind::sine, TrajectoryKind::chevron}) {
+    for (std::uint64_t seed : {1, 2, 3, 4}) {
+      FlightSpec spec = hand_tuned_spec(kind, seed);
+      spec.genes = hand_tuned_genes(0.25 * static_cast<double>(seed) - 0.5, 0.5 - 0.25 * static_cast<double>(seed));
+      const FlightResult r = simulate_flight(spec);
+      ASSERT_EQ(r.status, FlightStatus::ok) << r.error;
+      EXPECT_EQ(r.stats.crashed_robots, 0) << to_string(kind) << " seed " << seed;
+      EXPECT_EQ(r.stats.contact_steps, 0) << to_string(kind) << " seed " << seed;
+      EXPECT_EQ(r.stats.first_crash_s, -1.0);
+    }
+  }
+}
+
+// Two robots flown into each other both fall: they crash at the same step,
+// drop to the ground and lie there, and the trace marks them crashed from then on.
+TEST(Simulator, RobotsFlownIntoEachOtherBothFall) {
+  FlightSpec spec = quick_spec(3);
+  spec.flight.robots = 2;
+  spec.genes = collapsing_genes();
+  FlightTrace trace;
+  const FlightResult r = simulate_flight(spec, &trace);
+  ASSERT_EQ(r.status, FlightStatus::ok) << r.error;
+  EXPECT_EQ(r.stats.crashed_robots, 2);
+  EXPECT_TRUE(r.stats.leader_crashed);
+  EXPECT_GT(r.stats.first_crash_s, spec.flight.climb_s);
+  EXPECT_GT(r.stats.contact_steps, 0);
+  const double radius = spec.flight.robot.radius_m;
+  bool seen_crash = false;
+  for (const TraceSample& t : trace.samples) {
+    if (t.t_s + 1e-9 < r.stats.first_crash_s) {
+      EXPECT_FALSE(t.crashed) << t.t_s;
+    }
+    seen_crash |= t.crashed;
+  }
+  EXPECT_TRUE(seen_crash);
+  for (std::size_t k = trace.samples.size() - 2; k < trace.samples.size(); ++k) {
+    const TraceSample& last = trace.samples[k];
+    EXPECT_TRUE(last.crashed);
+    EXPECT_NEAR(last.p_W.z, radius, 0.01) << "robot " << last.robot << " is not lying on the ground";
+    EXPECT_EQ(norm(last.v_W), 0.0);
+  }
+}
+
+// A controller that collapses the flock crashes it and scores F > κ; the same
+// flight with elastic contacts (nobody falls) scores better.
+TEST(Simulator, CollapsingFlockCrashesAndScoresWorse) {
+  for (TrajectoryKind kind : {TrajectoryKind::line, TrajectoryKind::sine, TrajectoryKind::chevron}) {
+    FlightSpec spec = quick_spec(8);
+    spec.flight.trajectory = kind;
+    spec.genes = collapsing_genes();
+    const FlightResult crash = simulate_flight(spec);
+    spec.flight.contact = ContactModel::elastic;
+    const FlightResult elastic = simulate_flight(spec);
+    ASSERT_EQ(crash.status, FlightStatus::ok) << crash.error;
+    ASSERT_EQ(elastic.status, FlightStatus::ok) << elastic.error;
+    const ObjectiveConfig objective;
+    SCOPED_TRACE(to_string(kind));
+    EXPECT_GE(crash.stats.crashed_robots, 2);
+    EXPECT_EQ(elastic.stats.crashed_robots, 0);
+    EXPECT_GT(elastic.stats.contact_steps, 0);
+    EXPECT_GT(flocking_loss(crash.stats, objective), objective.kappa);
+    EXPECT_GT(flocking_loss(crash.stats, objective), flocking_loss(elastic.stats, objective));
+  }
 }
 
 // Different seeds give different flights (altitudes and initial velocities differ).
@@ -152,9 +280,12 @@ TEST(Simulator, BadSpecIsAnErrorResult) {
 }
 
 // A spec that passes validation but is numerically unstable (drag 100/s at
-// 10 Hz physics: v -> -9 v per step) ends as "diverged at t=... (robot i)".
+// 10 Hz physics: v -> -9 v per step) ends as "diverged at t=... (robot i)"
+// (elastic contacts: under the crash model the oscillating robots hit the
+// ground and come to rest before they diverge).
 TEST(Simulator, DivergingFlightIsAnErrorResult) {
   FlightSpec spec = quick_spec();
+  spec.flight.contact = ContactModel::elastic;
   spec.flight.physics_hz = 10.0;
   spec.flight.control_hz = 10.0;
   spec.flight.sample_hz = 10.0;
