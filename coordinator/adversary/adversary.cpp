@@ -84,6 +84,8 @@ void Adversary::archive_flight(const FlightResult& r) {
 
 int Adversary::archived_flights() const { return impl_->archive.flight_count(); }
 
+std::vector<int> Adversary::archive_labels() const { return impl_->archive.label_counts(); }
+
 EpochStats Adversary::train_generation() {
   EpochStats last;
   if (impl_->archive.window_count() == 0) return last;

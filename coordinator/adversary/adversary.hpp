@@ -49,6 +49,9 @@ class Adversary {
   // out beyond discriminator.train_flights).
   void archive_flight(const FlightResult& r);
   int archived_flights() const;
+  // The archive's windows per leader label: N counts (entry i = robot i),
+  // adding up to the windows train_generation() trains on.
+  std::vector<int> archive_labels() const;
   // One or more epochs (discriminator.epochs_per_generation) on the archive.
   EpochStats train_generation();
 

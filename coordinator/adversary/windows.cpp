@@ -79,6 +79,12 @@ void TrainingSet::add_windows(const WindowSet& w) {
   }
 }
 
+std::vector<int> TrainingSet::label_counts() const {
+  std::vector<int> counts(static_cast<std::size_t>(robots_), 0);
+  for (std::int32_t y : labels_) ++counts.at(static_cast<std::size_t>(y));
+  return counts;
+}
+
 std::string TrainingSet::encode() const {
   TensorFile f;
   f.magic = kSetMagic;

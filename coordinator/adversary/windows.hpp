@@ -58,6 +58,9 @@ class TrainingSet {
   std::span<const std::int32_t> labels() const { return labels_; }
   int window_count() const { return static_cast<int>(labels_.size()); }
   int flight_count() const { return static_cast<int>(per_flight_.size()); }
+  // Windows per label: N counts, entry i = windows whose leader is robot i;
+  // they add up to window_count().
+  std::vector<int> label_counts() const;
   int robots() const { return robots_; }
   int samples() const { return samples_; }
   int max_flights() const { return max_flights_; }

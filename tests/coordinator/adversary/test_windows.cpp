@@ -77,5 +77,17 @@ TEST(TrainingSetTest, KeepsRecentQualifyingFlightsAndRoundTrips) {
   EXPECT_NE(error_of([&] { TrainingSet::decode(bytes, "set.bin"); }).find("CRC"), std::string::npos);
 }
 
+// The label histogram has N entries counting the archive's windows per leader, evicted flights excluded.
+TEST(TrainingSetTest, LabelCountsFollowTheArchive) {
+  TrainingSet s(4, 11, 2, 500.0);
+  EXPECT_EQ(s.label_counts(), (std::vector<int>{0, 0, 0, 0}));
+  s.add_flight(fake_flight(4, 22, 0), 1.0);  // 2 windows of leader 0, evicted below
+  s.add_flight(fake_flight(4, 33, 3), 1.0);  // 3 windows of leader 3
+  EXPECT_EQ(s.label_counts(), (std::vector<int>{2, 0, 0, 3}));
+  s.add_flight(fake_flight(4, 11, 1), 1.0);  // 1 window of leader 1; the leader-0 flight drops out
+  EXPECT_EQ(s.label_counts(), (std::vector<int>{0, 1, 0, 3}));
+  EXPECT_EQ(TrainingSet::decode(s.encode(), "<memory>").label_counts(), s.label_counts());
+}
+
 }  // namespace
 }  // namespace privflock
