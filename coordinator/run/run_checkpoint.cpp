@@ -10,7 +10,7 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr int kCheckpointVersion = 2;
+constexpr int kCheckpointVersion = 3;
 
 json exact_reals(const std::vector<double>& v) {
   json a = json::array();
@@ -39,6 +39,20 @@ EpochStats epoch_from(const json& j) {
   return e;
 }
 
+json tally_json(const HeldOutTally& t) {
+  return {{"correct", t.correct}, {"windows", t.windows}, {"flights", t.flights}};
+}
+
+HeldOutTally tally_from(const json& j) {
+  HeldOutTally t;
+  t.correct = j.at("correct").get<std::int64_t>();
+  t.windows = j.at("windows").get<std::int64_t>();
+  t.flights = j.at("flights").get<std::int64_t>();
+  if (t.correct < 0 || t.windows < t.correct || t.flights < 0)
+    throw CodecError("held_out: counts must satisfy 0 <= correct <= windows and flights >= 0");
+  return t;
+}
+
 json mark_json(const AppendLog::Mark& m) { return {{"size", m.size}, {"digest", hex64(m.digest)}}; }
 
 AppendLog::Mark mark_from(const json& j, const std::string& what) {
@@ -64,6 +78,8 @@ void restore_state(const json& j, RunState& s) {
   s.best_flocking_history = exact_reals_from(j.at("best_flocking_history"), "best_flocking_history");
   s.best_genetic_history = exact_reals_from(j.at("best_genetic_history"), "best_genetic_history");
   s.last_epoch = epoch_from(j.at("last_epoch"));
+  s.last_held_out = tally_from(j.at("held_out").at("last"));
+  s.held_out_evolved = tally_from(j.at("held_out").at("evolved"));
   s.flight_wall_sum_s = exact_real_from(j.at("flight_wall_sum_s"), "flight_wall_sum_s");
   s.run_wall_s = exact_real_from(j.at("run_wall_s"), "run_wall_s");
 }
@@ -105,6 +121,7 @@ std::string encode_run_checkpoint(const Experiment& e, const RunCheckpointParts&
              {"best_flocking_history", exact_reals(s.best_flocking_history)},
              {"best_genetic_history", exact_reals(s.best_genetic_history)},
              {"last_epoch", epoch_json(s.last_epoch)},
+             {"held_out", {{"last", tally_json(s.last_held_out)}, {"evolved", tally_json(s.held_out_evolved)}}},
              {"logs", {{"flights", mark_json(logs.flights)},
                        {"generations", mark_json(logs.generations)},
                        {"timings", mark_json(logs.timings)}}},

@@ -1,7 +1,7 @@
 // The run's checkpoint (docs/design.md "Checkpoints"): after pretraining and
 // after every generation, everything needed to continue exactly as if the run
 // had not stopped, in one files/checkpoint_file.hpp container written
-// atomically. Its state document (version 2) holds the run state below, the
+// atomically. Its state document (version 3) holds the run state below, the
 // GA's state and the population book; its blobs the adversary's whole state
 // and the survivors' observations. Reals are exact (common/json_codec.hpp).
 #pragma once
@@ -18,6 +18,7 @@
 #include "coordinator/ga/ga.hpp"
 #include "coordinator/run/population_book.hpp"
 #include "coordinator/run/run_directory.hpp"
+#include "coordinator/run/run_records.hpp"
 #include "coordinator/run/run_status.hpp"
 
 namespace privflock {
@@ -32,6 +33,8 @@ struct RunState {
   std::vector<double> best_flocking_history;       // champion F after each generation (NaN: none)
   std::vector<double> best_genetic_history;        // best Υ of the population after each generation
   EpochStats last_epoch;                           // the discriminator's latest epoch
+  HeldOutTally last_held_out;                      // the latest generation's flights, judged before its epoch
+  HeldOutTally held_out_evolved;                   // generations 1.. so far, summed (summary.json's mean)
   double flight_wall_sum_s = 0;                    // wall time of every flight; ETA and timings only
   double run_wall_s = 0;                           // wall time of the run before this process
 };

@@ -261,6 +261,9 @@ struct RunLoop::State {
     const auto& champion_f = book.champion_flocking();
     state.best_flocking_history.push_back(champion_f ? champion_f->flocking : std::nan(""));
     state.best_genetic_history.push_back(ga.best_score());
+    state.last_held_out = held_out_tally(scores);
+    if (g >= 1) state.held_out_evolved += state.last_held_out;
+    const std::vector<int> archive_labels = adversary.archive_labels();
     GenerationRecord r;
     r.generation = g;
     r.offspring_ids = offspring_ids;
@@ -273,6 +276,8 @@ struct RunLoop::State {
     r.book = &book;
     r.epoch = state.last_epoch;
     r.archived_flights = adversary.archived_flights();
+    r.held_out = state.last_held_out;
+    r.archive_labels = archive_labels;
     r.flights_done = state.flights_done;
     r.flights_failed = state.flights_failed;
     dir.append_generation(generation_record(r));
@@ -323,8 +328,8 @@ struct RunLoop::State {
         {"champion_min_F", resimulate(book.champion_flocking(), "min_F")},
         {"champion_min_Y", resimulate(book.champion_genetic(), "min_Y")},
         {"best", {{"genes", ga.best()}, {"Y", number_or_null(ga.best_score())}}},
-        {"discriminator",
-         {{"loss", number_or_null(state.last_epoch.mean_loss)}, {"accuracy", number_or_null(state.last_epoch.accuracy)}}}};
+        {"discriminator", discriminator_summary(state.last_epoch, state.last_held_out, state.held_out_evolved,
+                                                exp.flight.robots)}};
     dir.write_json("summary.json", summary);
     state.phase = RunPhase::finished;
     checkpoint();

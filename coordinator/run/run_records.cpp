@@ -1,5 +1,8 @@
 #include "coordinator/run/run_records.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "common/json_codec.hpp"
 #include "common/objective.hpp"
 
@@ -24,7 +27,54 @@ json extras_of(const FlightStats& st) {
           {"spacing_mean_m", st.spacing_mean_m}};
 }
 
+// Largest count / total; NaN when the counts are all 0.
+double majority_share(std::span<const int> counts) {
+  std::int64_t total = 0;
+  int largest = 0;
+  for (int c : counts) {
+    total += c;
+    largest = std::max(largest, c);
+  }
+  return total > 0 ? static_cast<double>(largest) / static_cast<double>(total) : std::nan("");
+}
+
+json discriminator_record(const GenerationRecord& g) {
+  return {{"loss", number_or_null(g.epoch.mean_loss)},
+          {"accuracy", number_or_null(g.epoch.accuracy)},
+          {"windows", g.epoch.windows},
+          {"archived_flights", g.archived_flights},
+          {"held_out_accuracy", number_or_null(g.held_out.accuracy())},
+          {"held_out_windows", g.held_out.windows},
+          {"held_out_flights", g.held_out.flights},
+          {"chance", 1.0 / static_cast<double>(g.archive_labels.size())},
+          {"archive_labels", g.archive_labels},
+          {"majority_share", number_or_null(majority_share(g.archive_labels))}};
+}
+
 }  // namespace
+
+double HeldOutTally::accuracy() const {
+  return windows > 0 ? static_cast<double>(correct) / static_cast<double>(windows) : std::nan("");
+}
+
+HeldOutTally& HeldOutTally::operator+=(const HeldOutTally& o) {
+  correct += o.correct;
+  windows += o.windows;
+  flights += o.flights;
+  return *this;
+}
+
+HeldOutTally held_out_tally(std::span<const ScoredFlight> scores) {
+  HeldOutTally t;
+  for (const ScoredFlight& s : scores) {
+    if (!s.ok || s.adversary.windows == 0) continue;
+    // accuracy is correct / windows, so this recovers the count exactly.
+    t.correct += std::llround(s.adversary.accuracy * s.adversary.windows);
+    t.windows += s.adversary.windows;
+    ++t.flights;
+  }
+  return t;
+}
 
 json flight_record(const EvalTask& t, const EvalOutcome& o, RunPhase phase, const ScoredFlight& s,
                    const ObjectiveConfig& objective) {
@@ -100,12 +150,18 @@ json generation_record(const GenerationRecord& g) {
                     {"P", number_or_null(best.privacy)}, {"Y", number_or_null(best_y)}}},
           {"champions", {{"min_F", champion_record(g.book->champion_flocking())},
                          {"min_Y", champion_record(g.book->champion_genetic())}}},
-          {"discriminator", {{"loss", number_or_null(g.epoch.mean_loss)},
-                             {"accuracy", number_or_null(g.epoch.accuracy)},
-                             {"windows", g.epoch.windows},
-                             {"archived_flights", g.archived_flights}}},
+          {"discriminator", discriminator_record(g)},
           {"flights_done", g.flights_done},
           {"flights_failed", g.flights_failed}};
+}
+
+json discriminator_summary(const EpochStats& last_epoch, const HeldOutTally& last_held_out,
+                           const HeldOutTally& evolved, int robots) {
+  return {{"loss", number_or_null(last_epoch.mean_loss)},
+          {"accuracy", number_or_null(last_epoch.accuracy)},
+          {"held_out_accuracy", number_or_null(last_held_out.accuracy())},
+          {"held_out_accuracy_mean", number_or_null(evolved.accuracy())},
+          {"chance", 1.0 / static_cast<double>(robots)}};
 }
 
 }  // namespace privflock
