@@ -45,11 +45,11 @@ void ProgressDisplay::update(const ProgressSnapshot& s) {
   const bool gen = s.phase == RunPhase::initial || s.phase == RunPhase::evolve;
   const std::string where = gen ? "gen " + std::to_string(s.generation) + "/" + std::to_string(s.generations_total)
                                 : s.phase == RunPhase::finished ? "done" : to_string(s.phase);
-  std::fprintf(stderr, "\r\033[K%s [%s] %zu/%zu  flights %llu/%llu  F %s  Y %s  acc %s  ETA %s", where.c_str(),
-               bar.c_str(), s.batch_done, s.batch_total, static_cast<unsigned long long>(s.flights_done),
+  std::fprintf(stderr, "\r\033[K%s [%s] %zu/%zu  flights %llu/%llu  F %s  Y %s  held-out %s (train %s)  ETA %s",
+               where.c_str(), bar.c_str(), s.batch_done, s.batch_total, static_cast<unsigned long long>(s.flights_done),
                static_cast<unsigned long long>(s.flights_total), num(s.best_flocking).c_str(),
-               num(s.best_genetic).c_str(), num(s.accuracy * 100.0, "%.1f%%").c_str(),
-               format_duration(s.eta_s).c_str());
+               num(s.best_genetic).c_str(), num(s.held_out_accuracy * 100.0, "%.1f%%").c_str(),
+               num(s.accuracy * 100.0, "%.1f%%").c_str(), format_duration(s.eta_s).c_str());
   std::fflush(stderr);
   bar_shown_ = true;
 }

@@ -1,5 +1,6 @@
 // What a researcher sees while a run goes: on a terminal, one status line
-// redrawn in place (generation, flights, best F, best Υ, discriminator
+// redrawn in place (generation, flights, best F, best Υ, the discriminator's
+// held-out accuracy on the last generation's flights and its training
 // accuracy, ETA); otherwise plain spdlog lines at milestones.
 #pragma once
 

@@ -99,6 +99,7 @@ struct RunLoop::State {
     p.best_flocking = champion_f ? champion_f->flocking : std::nan("");
     p.best_genetic = champion_y ? champion_y->genetic : std::nan("");
     p.accuracy = epoch.windows ? epoch.accuracy : std::nan("");
+    p.held_out_accuracy = state.last_held_out.accuracy();
     const double elapsed = state.run_wall_s + seconds_since(started);
     st.flights_per_s = elapsed > 0 ? static_cast<double>(state.flights_done) / elapsed : 0;
     if (state.flights_done > 0 && flights_total() >= state.flights_done)

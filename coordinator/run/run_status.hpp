@@ -34,7 +34,8 @@ struct ProgressSnapshot {
   std::uint64_t flights_total = 0;
   double best_flocking = 0;       // best F so far (NaN: none yet)
   double best_genetic = 0;        // best Υ so far (NaN: none yet)
-  double accuracy = 0;            // discriminator accuracy (NaN: unknown)
+  double accuracy = 0;            // discriminator training accuracy on its archive, last epoch (NaN: unknown)
+  double held_out_accuracy = 0;   // the last generation's flights, judged before it trained on them (NaN: none yet)
   double eta_s = -1;              // < 0 unknown
 };
 
