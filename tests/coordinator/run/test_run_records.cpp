@@ -51,6 +51,10 @@ class RunRecordsRun : public ::testing::Test {
     LocalEvaluator ev(2);
     ProgressDisplay display(false);
     RunLoop loop(experiment_, rd, ev, display);
+    loop.add_status_listener([](const RunStatus& st) {
+      if (st.snapshot.phase == RunPhase::pretrain) pretrain_held_out_ = st.snapshot.held_out_accuracy;
+      final_held_out_ = st.snapshot.held_out_accuracy;
+    });
     loop.run();
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -77,6 +81,7 @@ class RunRecordsRun : public ::testing::Test {
 
   static inline Experiment experiment_;
   static inline std::string dir_;
+  static inline double pretrain_held_out_ = 0, final_held_out_ = 0;  // the status' held-out accuracy
 };
 
 // The tally counts only ok flights with windows, recovers correct windows from accuracy, and adds up.
@@ -157,6 +162,12 @@ TEST_F(RunRecordsRun, SummaryNamesHeldOutAccuracy) {
     }
   EXPECT_NEAR(d["held_out_accuracy_mean"].get<double>(), correct / static_cast<double>(windows), 1e-12);
   EXPECT_DOUBLE_EQ(d["chance"].get<double>(), 1.0 / experiment_.flight.robots);
+}
+
+// The run's status carries the last generation's held-out accuracy, and none before generation 0 is judged.
+TEST_F(RunRecordsRun, StatusCarriesTheLastHeldOutAccuracy) {
+  EXPECT_TRUE(std::isnan(pretrain_held_out_));
+  EXPECT_EQ(final_held_out_, generations().back()["discriminator"]["held_out_accuracy"].get<double>());
 }
 
 }  // namespace
