@@ -103,7 +103,8 @@ void render_run(const RunEntry& r, const RenderOptions& o, TimePoint now, std::v
                          w));
   out.push_back(truncate("  best F " + fmt("%.4g", p.best_flocking_loss()) + "  best " + upsilon + " " +
                              fmt("%.4g", p.best_genetic_loss()) + "  best P " + fmt("%.4g", p.best_privacy_loss()) +
-                             "  disc acc " + fmt("%.1f%%", p.discriminator_accuracy() * 100.0),
+                             "  held-out " + fmt("%.1f%%", p.discriminator_held_out_accuracy() * 100.0) + " (train " +
+                             fmt("%.1f%%", p.discriminator_accuracy() * 100.0) + ")",
                          w));
   const auto& hf = p.best_flocking_history();
   const auto& hg = p.best_genetic_history();
@@ -292,6 +293,7 @@ json snapshot_json(const MonitorState& st, int domain, TimePoint now, const std:
                     {"best_privacy_loss", number_or_null(p.best_privacy_loss())},
                     {"discriminator_loss", number_or_null(p.discriminator_loss())},
                     {"discriminator_accuracy", number_or_null(p.discriminator_accuracy())},
+                    {"discriminator_held_out_accuracy", number_or_null(p.discriminator_held_out_accuracy())},
                     {"eta_s", number_or_null(p.eta_s())},
                     {"coordinator_host", p.coordinator_host()},
                     {"best_flocking_history", doubles(p.best_flocking_history())},

@@ -53,6 +53,7 @@ idl::RunProgress to_progress(const RunStatus& st, const Experiment& exp, const s
   r.coordinator_host(host);
   r.best_flocking_history(st.best_flocking_history);
   r.best_genetic_history(st.best_genetic_history);
+  r.discriminator_held_out_accuracy(p.held_out_accuracy);
   return r;
 }
 

@@ -59,7 +59,8 @@ late_joiner)
   check "$tmp/out.json" '.domain == 150'
   check "$tmp/out.json" '.runs | length == 1'
   check "$tmp/out.json" '.runs[0] | .run_id == "lj-run" and .experiment_name == "late-exp" and .generation == 3
-                         and .generations_total == 8 and .phase == "evolving" and (.best_genetic_history | length) == 3'
+                         and .generations_total == 8 and .phase == "evolving" and (.best_genetic_history | length) == 3
+                         and .discriminator_held_out_accuracy == 0.35 and .discriminator_accuracy == 0.6'
   check "$tmp/out.json" '[.workers[] | select(.presence == "alive" and .lost == false)] | map(.worker_id) | sort
                          == ["lj-w1", "lj-w2"]'
   check "$tmp/out.json" ".workers[] | select(.worker_id == \"lj-w1\") | .pid == $w1 and .slots == 1
@@ -207,7 +208,8 @@ real_run)
   done
   cat "$tmp/out.json"; echo
   check "$tmp/out.json" '.runs[0] | .experiment_name == "tiny" and .generations_total == 8 and .flights_total > 0
-                         and (.best_genetic_history | length) as $h | ($h == .generation or $h == .generation - 1)'
+                         and (.best_genetic_history | length) as $h | ($h == .generation or $h == .generation - 1)
+                         and (.discriminator_held_out_accuracy | type == "number" and . >= 0 and . <= 1)'
   rc=0
   for _ in $(seq 1 900); do kill -0 $coord 2>/dev/null || break; sleep 0.1; done
   ! kill -0 $coord 2>/dev/null || fail "flock-coordinator still running after 90 s"

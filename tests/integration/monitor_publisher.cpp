@@ -70,6 +70,7 @@ privflock::idl::RunProgress progress_of(const Options& o, const std::string& run
   p.best_privacy_loss(0.7);
   p.discriminator_loss(1.1);
   p.discriminator_accuracy(0.6);
+  p.discriminator_held_out_accuracy(entries == 0 ? NAN : 0.35);  // unknown until generation 0 is judged
   p.coordinator_host("test-host");
   return p;
 }

@@ -1,5 +1,6 @@
 #include "tools/monitor_render.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -31,6 +32,7 @@ MonitorState busy_state(const TimePoint t0) {
   p.best_genetic_loss(-0.35);
   p.best_privacy_loss(0.81);
   p.discriminator_accuracy(0.612);
+  p.discriminator_held_out_accuracy(0.341);
   p.eta_s(29);
   p.best_flocking_history({0.9, 0.5, -0.41});  // generations 0 (initial population), 1, 2
   p.best_genetic_history({0.8, 0.4, -0.35});
@@ -49,7 +51,7 @@ MonitorState busy_state(const TimePoint t0) {
   return s;
 }
 
-// Every line fits 80 columns (unicode and ASCII), long names are truncated, and both bars show.
+// Every line fits 80 columns (unicode and ASCII), long names are truncated, both bars and both accuracies show.
 TEST(MonitorRender, FitsEightyColumnsWithBars) {
   const TimePoint t0{};
   MonitorState s = busy_state(t0);
@@ -68,7 +70,7 @@ TEST(MonitorRender, FitsEightyColumnsWithBars) {
     EXPECT_NE(text.find("a-worker-name"), std::string::npos);
     EXPECT_EQ(text.find("a-worker-name-that-is-much-too-long-for-its-column"), std::string::npos);
     EXPECT_NE(text.find(unicode ? "best \xce\xa5" : "best Y"), std::string::npos);
-    EXPECT_NE(text.find("61.2%"), std::string::npos);
+    EXPECT_NE(text.find("held-out 34.1% (train 61.2%)"), std::string::npos) << text;
   }
 }
 
@@ -142,12 +144,14 @@ TEST(MonitorRender, SnapshotJson) {
   for (const char* k : {"run_id", "experiment_name", "phase", "generation", "generations_total", "flights_done",
                         "flights_total", "flights_failed", "flights_per_s", "best_flocking_loss",
                         "best_genetic_loss", "best_privacy_loss", "discriminator_loss", "discriminator_accuracy",
-                        "eta_s", "coordinator_host", "best_flocking_history", "best_genetic_history",
+                        "discriminator_held_out_accuracy", "eta_s", "coordinator_host", "best_flocking_history", "best_genetic_history",
                         "seconds_since_heard", "coordinator_gone"})
     EXPECT_TRUE(r.contains(k)) << k;
   EXPECT_EQ(r["phase"], "evolving");
   EXPECT_EQ(r["generation"], 3);
   EXPECT_TRUE(r["discriminator_loss"].is_null() || r["discriminator_loss"].is_number());
+  EXPECT_DOUBLE_EQ(r["discriminator_held_out_accuracy"].get<double>(), 0.341);
+  EXPECT_DOUBLE_EQ(r["discriminator_accuracy"].get<double>(), 0.612);
   ASSERT_EQ(j["workers"].size(), 2u);
   auto& w = j["workers"][1];
   for (const char* k : {"worker_id", "host", "pid", "version", "slots", "busy", "free_slots", "prefetch", "accepting", "flights_done",
@@ -158,6 +162,19 @@ TEST(MonitorRender, SnapshotJson) {
   EXPECT_EQ(w["lost"], true);
   EXPECT_DOUBLE_EQ(w["seconds_since_heard"].get<double>(), 2.0);
   EXPECT_EQ(snapshot_json(s, 150, t0, "other")["runs"].size(), 0u);
+}
+
+// Before a run's first generation is judged its held-out accuracy is unknown: "-" on the dashboard, null in JSON.
+TEST(MonitorRender, UnknownHeldOutAccuracy) {
+  MonitorState s;
+  idl::RunProgress p;
+  p.run_id("r");
+  p.phase(idl::PHASE_PRETRAINING);
+  p.discriminator_accuracy(0.5);
+  p.discriminator_held_out_accuracy(std::nan(""));
+  s.on_run_sample(p, "c", TimePoint{});
+  EXPECT_NE(render_dashboard(s, RenderOptions{}, TimePoint{}).find("held-out - (train 50.0%)"), std::string::npos);
+  EXPECT_TRUE(snapshot_json(s, 73, TimePoint{})["runs"][0]["discriminator_held_out_accuracy"].is_null());
 }
 
 }  // namespace
