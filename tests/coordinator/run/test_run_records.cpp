@@ -85,7 +85,7 @@ class RunRecordsRun : public ::testing::Test {
 };
 
 // The tally counts only ok flights with windows, recovers correct windows from accuracy, and adds up.
-TEST(HeldOutTally, CountsOkFlightsWindowWeighted) {
+TEST(RunRecords, HeldOutTallyCountsOkFlightsWindowWeighted) {
   const std::vector<ScoredFlight> scores{judged(true, 1.0 / 3.0, 21), judged(false, 1.0, 21),
                                          judged(true, 0.0, 0), judged(true, 0.5, 4)};
   const HeldOutTally t = held_out_tally(scores);
