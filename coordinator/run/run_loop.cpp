@@ -288,9 +288,11 @@ struct RunLoop::State {
     const FlightRef& best = book.at(ga.ids()[ga.best_index()]);
     const auto& champion_f = book.champion_flocking();
     char buf[256];
-    std::snprintf(buf, sizeof buf, "generation %d/%d: best Y %.4f (F %.4f, P %.4f), champion F %.4f, disc acc %.1f%%",
+    std::snprintf(buf, sizeof buf,
+                  "generation %d/%d: best Y %.4f (F %.4f, P %.4f), champion F %.4f, disc held-out %.1f%% (train %.1f%%)",
                   g, exp.ga.generations, ga.best_score(), best.flocking, best.privacy,
-                  champion_f ? champion_f->flocking : std::nan(""), 100.0 * state.last_epoch.accuracy);
+                  champion_f ? champion_f->flocking : std::nan(""), 100.0 * state.last_held_out.accuracy(),
+                  100.0 * state.last_epoch.accuracy);
     display.milestone(buf);
   }
 
