@@ -261,6 +261,9 @@ class RangeChecker {
     } else if constexpr (std::is_same_v<Spec, Count>) {
       static_assert(is_vector<T>::value, "Count is for arrays");
       check_count(p, field.size(), spec);
+    } else if constexpr (std::is_same_v<Spec, Interval>) {
+      static_assert(std::is_same_v<T, std::vector<double>>, "Interval is for a pair of numbers");
+      check_interval(p, field, spec);
     } else if constexpr (std::is_same_v<Spec, NonEmpty>) {
       static_assert(std::is_same_v<T, std::string>, "NonEmpty is for strings");
       if (field.empty()) throw ConfigError(p + " must be a non-empty string");
@@ -276,6 +279,12 @@ class RangeChecker {
   }
 
  private:
+  static void check_interval(const std::string& p, const std::vector<double>& v, const Interval& in) {
+    if (v.size() != 2) throw ConfigError(p + " must be a pair [lo, hi], got " + std::to_string(v.size()) + " entries");
+    for (std::size_t i = 0; i < 2; ++i) check(p + "[" + std::to_string(i) + "]", v[i], in.lo, in.hi, false, false);
+    if (v[0] > v[1]) throw ConfigError(p + " must have lo <= hi, got [" + fmt(v[0]) + ", " + fmt(v[1]) + "]");
+  }
+
   static void check_count(const std::string& p, std::size_t n, const Count& c) {
     if (c.min == c.max && n != c.min)
       throw ConfigError(p + " must have " + std::to_string(c.min) + " entries, got " + std::to_string(n));
@@ -338,6 +347,10 @@ void experiment_rules(const Experiment& e) {
     throw ConfigError("discriminator.window_s (" + fmt(d.window_s) +
                       " s) must fit in the observed flight, flight.flocking_s - flight.settle_s = " +
                       fmt(f.flocking_s - f.settle_s) + " s");
+  const PretrainConfig& pc = e.pretrain;
+  if (pc.schedule == LearningRateSchedule::cosine && pc.min_learning_rate > d.learning_rate)
+    throw ConfigError("pretrain.min_learning_rate (" + fmt(pc.min_learning_rate) +
+                      ") must not exceed discriminator.learning_rate (" + fmt(d.learning_rate) + ")");
 }
 
 // ---------------------------------------------------------------------------

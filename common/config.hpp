@@ -59,6 +59,10 @@ struct Count {
   static constexpr Count at_least(std::size_t n) { return {n, std::numeric_limits<std::size_t>::max()}; }
 };
 
+// A pair [a, b] of finite numbers with lo <= a <= b <= hi (a range to draw from).
+struct Interval {
+  double lo, hi;
+};
 struct NonEmpty {};  // a string that is not ""
 struct Path {};      // a file name; load_experiment resolves it against the experiment's folder
 struct AnyValue {};  // every value of the type (booleans, enums by name, the seed)
@@ -78,6 +82,8 @@ struct EnumName {
 
 enum class TrajectoryKind { line, sine, chevron };
 enum class ContactModel { crash, elastic };
+enum class PretrainLeader { uniform, position };
+enum class LearningRateSchedule { constant, cosine };
 enum class Selection { truncated, tournament };
 enum class Crossover { single_point, sbx };
 enum class Mutation { uniform, polynomial };
@@ -86,6 +92,10 @@ inline constexpr EnumName<TrajectoryKind> kTrajectoryNames[]{
     {TrajectoryKind::line, "line"}, {TrajectoryKind::sine, "sine"}, {TrajectoryKind::chevron, "chevron"}};
 inline constexpr EnumName<ContactModel> kContactNames[]{{ContactModel::crash, "crash"},
                                                         {ContactModel::elastic, "elastic"}};
+inline constexpr EnumName<PretrainLeader> kPretrainLeaderNames[]{{PretrainLeader::uniform, "uniform"},
+                                                                 {PretrainLeader::position, "position"}};
+inline constexpr EnumName<LearningRateSchedule> kScheduleNames[]{{LearningRateSchedule::constant, "constant"},
+                                                                 {LearningRateSchedule::cosine, "cosine"}};
 inline constexpr EnumName<Selection> kSelectionNames[]{{Selection::truncated, "truncated"},
                                                        {Selection::tournament, "tournament"}};
 inline constexpr EnumName<Crossover> kCrossoverNames[]{{Crossover::single_point, "single"}, {Crossover::sbx, "sbx"}};
@@ -94,6 +104,8 @@ inline constexpr EnumName<Mutation> kMutationNames[]{{Mutation::uniform, "unifor
 
 constexpr std::span<const EnumName<TrajectoryKind>> enum_names(TrajectoryKind) { return kTrajectoryNames; }
 constexpr std::span<const EnumName<ContactModel>> enum_names(ContactModel) { return kContactNames; }
+constexpr std::span<const EnumName<PretrainLeader>> enum_names(PretrainLeader) { return kPretrainLeaderNames; }
+constexpr std::span<const EnumName<LearningRateSchedule>> enum_names(LearningRateSchedule) { return kScheduleNames; }
 constexpr std::span<const EnumName<Selection>> enum_names(Selection) { return kSelectionNames; }
 constexpr std::span<const EnumName<Crossover>> enum_names(Crossover) { return kCrossoverNames; }
 constexpr std::span<const EnumName<Mutation>> enum_names(Mutation) { return kMutationNames; }
@@ -238,7 +250,7 @@ struct ObjectiveConfig {
   double spacing_min_m = 1.0;
   double spacing_max_m = 3.0;
   double speed_target_mps = 2.0;
-  double speed_floor_mps = 0.1;
+  double speed_floor_mps = 0.5;  // the reference: 0.1; see docs/experiment-file.md
   double speed_floor_penalty = 4.0;
   double alignment_epsilon = 1e-3;
   double kappa = 1.0;
@@ -331,20 +343,91 @@ struct DiscriminatorConfig {
   }
 };
 
-// `pretrain` section: hand-tuned flights and epochs before generation 1.
+// pretrain.controller: the range each gene of a pretraining flight is drawn
+// from (uniformly, per flight): the hand-tuned controller varied as the
+// reference's pretraining data collection varies it.
+struct PretrainController {
+  std::vector<double> spread{1.0, 1.0};
+  std::vector<double> omega{0.5, 1.0};
+  std::vector<double> leader_sep_weight{0.2, 0.4};
+  std::vector<double> leader_ali_weight{0.6, 0.8};
+  std::vector<double> leader_coh_weight{0.6, 1.2};
+  std::vector<double> leader_sep_cutoff_m{2.0, 4.0};
+  std::vector<double> leader_ali_radius_m{7.0, 13.0};
+  std::vector<double> leader_coh_radius_m{15.0, 21.0};
+  std::vector<double> sep_weight{1.1, 1.3};
+  std::vector<double> ali_weight{0.9, 1.1};
+  std::vector<double> coh_weight{0.65, 0.85};
+  std::vector<double> sep_cutoff_m{2.0, 4.0};
+  std::vector<double> ali_radius_m{10.0, 16.0};
+  std::vector<double> coh_radius_m{17.0, 23.0};
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("spread", s.spread, Interval{0.5, 10}, "", "formation spacing multiplier");
+    v("omega", s.omega, Interval{0, 10}, "m/s", "ω, the leader's trajectory-following speed");
+    v("leader_sep_weight", s.leader_sep_weight, Interval{0, 10}, "", "");
+    v("leader_ali_weight", s.leader_ali_weight, Interval{0, 10}, "", "");
+    v("leader_coh_weight", s.leader_coh_weight, Interval{0, 10}, "", "");
+    v("leader_sep_cutoff_m", s.leader_sep_cutoff_m, Interval{0, 1000}, "m", "");
+    v("leader_ali_radius_m", s.leader_ali_radius_m, Interval{0, 1000}, "m", "");
+    v("leader_coh_radius_m", s.leader_coh_radius_m, Interval{0, 1000}, "m", "");
+    v("sep_weight", s.sep_weight, Interval{0, 10}, "", "followers'");
+    v("ali_weight", s.ali_weight, Interval{0, 10}, "", "followers'");
+    v("coh_weight", s.coh_weight, Interval{0, 10}, "", "followers'");
+    v("sep_cutoff_m", s.sep_cutoff_m, Interval{0, 1000}, "m", "followers'");
+    v("ali_radius_m", s.ali_radius_m, Interval{0, 1000}, "m", "followers'");
+    v("coh_radius_m", s.coh_radius_m, Interval{0, 1000}, "m", "followers'");
+  }
+};
+
+// pretrain.trajectory_shape: the range each trajectory-shape value of a
+// pretraining flight is drawn from (uniformly, per flight).
+struct PretrainShape {
+  std::vector<double> sine_amplitude_m{2.5, 7.5};
+  std::vector<double> sine_period_ratio_m{5.0, 10.0};
+  std::vector<double> chevron_period_m{30.0, 60.0};
+  std::vector<double> chevron_half_width_m{2.5, 7.5};
+
+  template <class Self, class V>
+  static void visit(Self& s, V& v) {
+    v("sine_amplitude_m", s.sine_amplitude_m, Interval{0.01, 100}, "m", "");
+    v("sine_period_ratio_m", s.sine_period_ratio_m, Interval{0.01, 1000}, "m", "");
+    v("chevron_period_m", s.chevron_period_m, Interval{0.01, 10000}, "m", "");
+    v("chevron_half_width_m", s.chevron_half_width_m, Interval{0.01, 1000}, "m", "");
+  }
+};
+
+// `pretrain` section: the discriminator's pretraining before generation 1, on
+// flights of the hand-tuned controller varied per flight.
 struct PretrainConfig {
-  int flights = 100;
+  int flights = 1000;
   int epochs = 150;
-  double test_fraction = 0.2;
+  double test_fraction = 0.3;
   std::vector<TrajectoryKind> trajectories{TrajectoryKind::line, TrajectoryKind::sine, TrajectoryKind::chevron};
+  PretrainLeader leader = PretrainLeader::uniform;
+  int windows_per_flight = 3;  // 0 = every window
+  LearningRateSchedule schedule = LearningRateSchedule::cosine;
+  double min_learning_rate = 0.001;
+  PretrainController controller;
+  PretrainShape trajectory_shape;
   std::string weights;  // "" = pretrain
 
   template <class Self, class V>
   static void visit(Self& s, V& v) {
-    v("flights", s.flights, Range::closed(0, 1e6), "", "hand-tuned flights, random leader start");
+    v("flights", s.flights, Range::closed(0, 1e6), "", "pretraining flights");
     v("epochs", s.epochs, Range::closed(0, 1e6), "", "");
-    v("test_fraction", s.test_fraction, Range::open_hi(0, 1), "", "held-out share of flights for the reported accuracy");
+    v("test_fraction", s.test_fraction, Range::open_hi(0, 1), "",
+      "held-out share of flights (whole flights) for the reported accuracy");
     v("trajectories", s.trajectories, Count::at_least(1), "", "classes the pretraining flights cycle through");
+    v("leader", s.leader, AnyValue{}, "",
+      "uniform: the leader's robot index is uniform over the N robots; position: from uniform genes leader_x, leader_y");
+    v("windows_per_flight", s.windows_per_flight, Range::closed(0, 1e6), "",
+      "training windows per flight, at random starts (0: every disjoint window)");
+    v("schedule", s.schedule, AnyValue{}, "", "the learning rate over the epochs");
+    v("min_learning_rate", s.min_learning_rate, Range::open_lo(0, 10), "", "cosine: the rate of the last epoch, at most discriminator.learning_rate");
+    v("controller", s.controller, "per-flight controller ranges");
+    v("trajectory_shape", s.trajectory_shape, "per-flight trajectory-shape ranges");
     v("weights", s.weights, Path{}, "", "start from this weights file instead of pretraining");
   }
 };

@@ -62,6 +62,7 @@ struct SimOptions {
   std::optional<int> robots;
   std::optional<double> leader_x;
   std::optional<double> leader_y;
+  std::optional<int> leader_id;
 };
 
 // Parses the command line; nullopt to go on, else the exit code (0 after --help, 2 after an error).
@@ -98,6 +99,9 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions& o) {
   app.add_option("--leader-y", o.leader_y,
                  "Leader's place across the direction of travel (y) in the formation, i_l^y in [-1, 1] (default 0); overrides gene 1")
       ->check(CLI::Range(-1.0, 1.0));
+  app.add_option("--leader-id", o.leader_id,
+                 "The leader's robot index, in [0, N) (as pretraining draws it); overrides the genes' leader place")
+      ->check(CLI::NonNegativeNumber);
   if (const int code = parse_command_line(app, argc, argv); code >= 0) return code;
   return std::nullopt;
 }
@@ -144,6 +148,12 @@ FlightSpec make_spec(const SimOptions& o, Experiment& experiment) {
   }
   if (o.leader_x) spec.genes.leader_x = *o.leader_x;
   if (o.leader_y) spec.genes.leader_y = *o.leader_y;
+  if (o.leader_id) {
+    if (*o.leader_id >= spec.flight.robots)
+      throw ConfigError("--leader-id must be in [0, " + std::to_string(spec.flight.robots - 1) + "], got " +
+                        std::to_string(*o.leader_id));
+    spec.leader_id = *o.leader_id;
+  }
   spec.observation_hz = experiment.discriminator.rate_hz;
   spec.seed = o.seed_text.empty() ? experiment.seed : parse_seed(o.seed_text);
   return spec;

@@ -38,6 +38,20 @@ void nearest_neighbour_distances(std::span<const Vec3> p, std::span<double> out)
   for (std::size_t i = 0; i < n; ++i) out[i] = std::sqrt(out[i]);
 }
 
+void nearest_flying_distances(std::span<const Vec3> p, std::span<const std::uint8_t> crashed, std::span<double> out) {
+  const std::size_t n = p.size();
+  for (std::size_t a = 0; a < n; ++a) {
+    double flying = std::numeric_limits<double>::infinity(), any = flying;
+    for (std::size_t b = 0; b < n; ++b) {
+      if (b == a) continue;
+      const double d2 = norm2(p[a] - p[b]);
+      any = std::min(any, d2);
+      if (!crashed[b]) flying = std::min(flying, d2);
+    }
+    out[a] = std::sqrt(std::isfinite(flying) ? flying : any);
+  }
+}
+
 bool proximity_connected(std::span<const Vec3> p, double range_m, std::vector<int>& scratch) {
   const int n = static_cast<int>(p.size());
   if (n <= 1) return true;
@@ -79,19 +93,23 @@ MetricsAccumulator::MetricsAccumulator(int robots, double sensing_range_m, int e
       range_m_(sensing_range_m),
       epsilon_(epsilon),
       nn_(static_cast<std::size_t>(robots)),
+      flying_nn_(static_cast<std::size_t>(robots)),
       graph_scratch_(static_cast<std::size_t>(2 * robots)),
       min_separation_m_(std::numeric_limits<double>::infinity()) {
   const auto cap = static_cast<std::size_t>(std::max(expected_samples, 0));
   for (auto* vec : {&alignment_, &speed_, &spacing_, &spacing_var_, &tracking_}) vec->reserve(cap);
 }
 
-void MetricsAccumulator::add_sample(std::span<const Vec3> p, std::span<const Vec3> v,
-                                    double tracking_error_m) {
+void MetricsAccumulator::add_sample(std::span<const Vec3> p, std::span<const Vec3> v, double tracking_error_m,
+                                    std::span<const std::uint8_t> crashed) {
   const double phi = velocity_correlation(v, epsilon_);
   if (!std::isnan(phi)) alignment_.push_back(phi);
   speed_.push_back(flock_speed(v));
   nearest_neighbour_distances(p, nn_);
-  const MeanVar nn = mean_var(nn_);
+  const bool any_crashed = std::find_if(crashed.begin(), crashed.end(), [](std::uint8_t c) { return c != 0; }) !=
+                           crashed.end();
+  if (any_crashed) nearest_flying_distances(p, crashed, flying_nn_);
+  const MeanVar nn = mean_var(any_crashed ? flying_nn_ : nn_);
   spacing_.push_back(nn.mean);
   spacing_var_.push_back(nn.var);
   for (double d : nn_) min_separation_m_ = std::min(min_separation_m_, d);

@@ -15,6 +15,7 @@
 // proximity graph (edge when |p_i − p_j| <= sensing range) is connected.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -31,6 +32,10 @@ double velocity_correlation(std::span<const Vec3> v, double epsilon = kAlignment
 double flock_speed(std::span<const Vec3> v);
 // out[i] = distance from robot i to its nearest other robot; N >= 2.
 void nearest_neighbour_distances(std::span<const Vec3> p, std::span<double> out);
+// out[i] = distance from robot i to its nearest other robot still flying
+// (crashed[j] == 0), or to its nearest other robot when none is: a crashed
+// robot is as far from the flock as from the nearest flying robot.
+void nearest_flying_distances(std::span<const Vec3> p, std::span<const std::uint8_t> crashed, std::span<double> out);
 // True when the graph with an edge for every pair within range_m is connected.
 // `scratch` is resized to N ints (reuse it to avoid allocation).
 bool proximity_connected(std::span<const Vec3> p, double range_m, std::vector<int>& scratch);
@@ -49,7 +54,11 @@ class MetricsAccumulator {
   MetricsAccumulator(int robots, double sensing_range_m, int expected_samples,
                      double epsilon = kAlignmentEpsilon);
 
-  void add_sample(std::span<const Vec3> p, std::span<const Vec3> v, double tracking_error_m);
+  // `crashed` (N flags, or empty: none) marks robots out of the flock: the
+  // spacing statistics measure every robot's distance to the nearest robot
+  // still flying (nearest_flying_distances); min_separation_m stays over all robots.
+  void add_sample(std::span<const Vec3> p, std::span<const Vec3> v, double tracking_error_m,
+                  std::span<const std::uint8_t> crashed = {});
   int samples() const { return static_cast<int>(speed_.size()); }
 
   // The statistics so far; `collisions` is passed through (counted by physics).
@@ -60,7 +69,7 @@ class MetricsAccumulator {
   double range_m_;
   double epsilon_;
   std::vector<double> alignment_, speed_, spacing_, spacing_var_, tracking_;
-  std::vector<double> nn_;  // per-robot scratch
+  std::vector<double> nn_, flying_nn_;  // per-robot scratch
   std::vector<int> graph_scratch_;
   double min_separation_m_;
   int connected_samples_ = 0;

@@ -230,7 +230,7 @@ void Flight::take_samples(long step) {
   if (trace_sample) next_trace_ += sched_.sample_stride;
   const double tracking_error =
       (flocking && (metric_sample || trace_sample)) ? tracker_->tracking_error(p_[leader_]) : 0.0;
-  if (metric_sample) metrics_->add_sample(p_, v_, tracking_error);
+  if (metric_sample) metrics_->add_sample(p_, v_, tracking_error, crashed_);
   if (observation_sample) {
     for (const Vec3& p : p_) {
       result_.observations.push_back(static_cast<float>(p.x));

@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <stdexcept>
 
@@ -59,22 +60,34 @@ FlightScore Adversary::judge(const FlightResult& r, const ObjectiveConfig& objec
   return impl_->disc.score_flight(make_windows(r, impl_->shape.samples), objective);
 }
 
-EpochStats Adversary::train_on(const std::vector<const FlightResult*>& flights, int epochs,
+WindowSet Adversary::windows_of(const std::vector<const FlightResult*>& flights) const {
+  return pack(flights, impl_->shape.robots, impl_->shape.samples);
+}
+
+EpochStats Adversary::pretrain(const WindowSet& train, const PretrainConfig& pc,
                                const std::function<void(int, const EpochStats&)>& on_epoch) {
-  const WindowSet all = pack(flights, impl_->shape.robots, impl_->shape.samples);
+  Discriminator& disc = impl_->disc;
+  const double base = impl_->cfg.learning_rate;
   EpochStats last;
-  if (all.count() == 0) return last;
-  for (int e = 1; e <= epochs; ++e) {
-    last = impl_->disc.train_epoch(all.data, all.labels);
+  for (int e = 1; e <= pc.epochs && train.count() > 0; ++e) {
+    double lr = base;
+    if (pc.schedule == LearningRateSchedule::cosine)
+      lr = pc.min_learning_rate + (base - pc.min_learning_rate) *
+                                      (1.0 + std::cos(std::numbers::pi * (e - 1) / pc.epochs)) / 2.0;
+    disc.optimizer().options().learning_rate = lr;
+    last = disc.train_epoch(train.data, train.labels);
     if (on_epoch) on_epoch(e, last);
   }
+  disc.optimizer().options().learning_rate = base;
+  std::vector<std::vector<float>> zero;
+  for (const auto& b : disc.optimizer().momentum_buffers()) zero.emplace_back(b.size(), 0.0f);
+  disc.optimizer().set_state(std::move(zero), 0);
   return last;
 }
 
-double Adversary::accuracy_on(const std::vector<const FlightResult*>& flights) {
-  const WindowSet all = pack(flights, impl_->shape.robots, impl_->shape.samples);
-  if (all.count() == 0) return std::nan("");
-  return impl_->disc.evaluate(all.data, all.labels).accuracy;
+double Adversary::accuracy_on(const WindowSet& windows) {
+  if (windows.count() == 0) return std::nan("");
+  return impl_->disc.evaluate(windows.data, windows.labels).accuracy;
 }
 
 void Adversary::archive_flight(const FlightResult& r) {

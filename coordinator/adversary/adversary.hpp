@@ -14,6 +14,7 @@
 #include "common/config.hpp"
 #include "common/flight.hpp"
 #include "coordinator/adversary/trainer.hpp"  // FlightScore, EpochStats
+#include "coordinator/adversary/windows.hpp"
 
 namespace privflock {
 
@@ -38,12 +39,19 @@ class Adversary {
   // follows `objective` (γ).
   FlightScore judge(const FlightResult& r, const ObjectiveConfig& objective);
 
-  // Trains `epochs` epochs on the given flights' windows (pretraining).
-  // Returns the last epoch's report; `on_epoch(epoch, report)` after each.
-  EpochStats train_on(const std::vector<const FlightResult*>& flights, int epochs,
+  // Every disjoint window of the given flights, in their order.
+  WindowSet windows_of(const std::vector<const FlightResult*>& flights) const;
+
+  // Pretraining: pc.epochs epochs on `train`, the learning rate following
+  // pc.schedule (cosine: annealed per epoch from discriminator.learning_rate
+  // to pc.min_learning_rate, as PyTorch's CosineAnnealingLR with T_max =
+  // epochs); `on_epoch(epoch, stats)` after each (1-based). Then the
+  // optimiser starts afresh: momentum zero, the constant
+  // discriminator.learning_rate. Returns the last epoch's statistics.
+  EpochStats pretrain(const WindowSet& train, const PretrainConfig& pc,
                       const std::function<void(int, const EpochStats&)>& on_epoch = {});
-  // Accuracy of the current network on the given flights' windows.
-  double accuracy_on(const std::vector<const FlightResult*>& flights);
+  // Accuracy of the current network on `windows` (evaluation mode); NaN for none.
+  double accuracy_on(const WindowSet& windows);
 
   // The online training set: adds a flight's windows (the oldest flight drops
   // out beyond discriminator.train_flights).

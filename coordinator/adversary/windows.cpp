@@ -12,38 +12,79 @@ constexpr std::array<char, 8> kSetMagic{'P', 'F', 'L', 'K', 'W', 'S', 'E', 'T'};
 constexpr std::uint32_t kSetVersion = 1;
 }  // namespace
 
-WindowSet make_windows(const FlightResult& flight, int samples_per_window) {
+namespace {
+
+// Checks the flight's sizes; false for a flight that gives no windows (status error).
+bool windows_possible(const FlightResult& flight, int samples_per_window, const char* who) {
   if (samples_per_window < 1)
-    throw std::invalid_argument("make_windows: samples_per_window must be >= 1, got " +
+    throw std::invalid_argument(std::string(who) + ": samples_per_window must be >= 1, got " +
                                 std::to_string(samples_per_window));
+  if (flight.status != FlightStatus::ok) return false;
+  const int N = flight.robots, S = flight.observation_samples;
+  if (N < 1 || S < 0) throw std::invalid_argument(std::string(who) + ": bad flight sizes N=" + std::to_string(N) +
+                                                  " S=" + std::to_string(S));
+  if (flight.observations.size() != static_cast<std::size_t>(S) * N * 3)
+    throw std::invalid_argument(std::string(who) + ": observations hold " + std::to_string(flight.observations.size()) +
+                                " values, expected S·N·3 = " + std::to_string(static_cast<std::size_t>(S) * N * 3));
+  if (flight.leader_id < 0 || flight.leader_id >= N)
+    throw std::invalid_argument(std::string(who) + ": leader_id " + std::to_string(flight.leader_id) + " not in [0, " +
+                                std::to_string(N) + ")");
+  return true;
+}
+
+// Appends the window of C samples starting at sample `start`, centred on the
+// mean position of its first sample.
+void append_window(const FlightResult& flight, int C, int start, WindowSet& w) {
+  const int N = flight.robots;
+  const std::size_t frame = static_cast<std::size_t>(N) * 3;
+  const float* src = flight.observations.data() + static_cast<std::size_t>(start) * frame;
+  const std::size_t at = w.data.size();
+  w.data.resize(at + static_cast<std::size_t>(C) * frame);
+  float* dst = w.data.data() + at;
+  double offset[3] = {0, 0, 0};
+  for (int r = 0; r < N; ++r)
+    for (int a = 0; a < 3; ++a) offset[a] += src[r * 3 + a];
+  for (double& o : offset) o /= N;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(C) * frame; ++i)
+    dst[i] = static_cast<float>(static_cast<double>(src[i]) - offset[i % 3]);
+  w.labels.push_back(flight.leader_id);
+}
+
+}  // namespace
+
+WindowSet make_windows(const FlightResult& flight, int samples_per_window) {
   WindowSet w;
   w.samples = samples_per_window;
   w.robots = flight.robots;
-  if (flight.status != FlightStatus::ok) return w;
-  const int N = flight.robots, S = flight.observation_samples, C = samples_per_window;
-  if (N < 1 || S < 0) throw std::invalid_argument("make_windows: bad flight sizes N=" + std::to_string(N) +
-                                                  " S=" + std::to_string(S));
-  if (flight.observations.size() != static_cast<std::size_t>(S) * N * 3)
-    throw std::invalid_argument("make_windows: observations hold " + std::to_string(flight.observations.size()) +
-                                " values, expected S·N·3 = " + std::to_string(static_cast<std::size_t>(S) * N * 3));
-  if (flight.leader_id < 0 || flight.leader_id >= N)
-    throw std::invalid_argument("make_windows: leader_id " + std::to_string(flight.leader_id) + " not in [0, " +
-                                std::to_string(N) + ")");
-  const int count = S / C;
-  const std::size_t frame = static_cast<std::size_t>(N) * 3;
-  w.data.resize(static_cast<std::size_t>(count) * C * frame);
-  w.labels.assign(count, flight.leader_id);
-  for (int k = 0; k < count; ++k) {
-    const float* src = flight.observations.data() + static_cast<std::size_t>(k) * C * frame;
-    float* dst = w.data.data() + static_cast<std::size_t>(k) * C * frame;
-    double offset[3] = {0, 0, 0};
-    for (int r = 0; r < N; ++r)
-      for (int a = 0; a < 3; ++a) offset[a] += src[r * 3 + a];
-    for (double& o : offset) o /= N;
-    for (std::size_t i = 0; i < static_cast<std::size_t>(C) * frame; ++i)
-      dst[i] = static_cast<float>(static_cast<double>(src[i]) - offset[i % 3]);
-  }
+  if (!windows_possible(flight, samples_per_window, "make_windows")) return w;
+  const int C = samples_per_window, count = flight.observation_samples / C;
+  w.data.reserve(static_cast<std::size_t>(count) * w.window_size());
+  for (int k = 0; k < count; ++k) append_window(flight, C, k * C, w);
   return w;
+}
+
+WindowSet sample_windows(const FlightResult& flight, int samples_per_window, int count, Rng& rng) {
+  WindowSet w;
+  w.samples = samples_per_window;
+  w.robots = flight.robots;
+  if (!windows_possible(flight, samples_per_window, "sample_windows")) return w;
+  const int C = samples_per_window, S = flight.observation_samples;
+  if (S < C) return w;
+  for (int k = 0; k < count; ++k)
+    append_window(flight, C, static_cast<int>(rng.below(static_cast<std::uint64_t>(S - C + 1))), w);
+  return w;
+}
+
+void append_windows(WindowSet& to, const WindowSet& from) {
+  if (from.count() == 0) return;
+  if (to.count() == 0 && to.data.empty()) {
+    to.samples = from.samples;
+    to.robots = from.robots;
+  }
+  if (to.samples != from.samples || to.robots != from.robots)
+    throw std::invalid_argument("append_windows: windows of another shape");
+  to.data.insert(to.data.end(), from.data.begin(), from.data.end());
+  to.labels.insert(to.labels.end(), from.labels.begin(), from.labels.end());
 }
 
 TrainingSet::TrainingSet(int robots, int samples, int max_flights, double f_threshold)

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common/flight.hpp"
+#include "common/rng.hpp"
 
 namespace privflock {
 
@@ -37,6 +38,16 @@ struct WindowSet {
 // std::invalid_argument if samples_per_window < 1 or the observation array's
 // size is not S·N·3, or leader_id is not in [0, N) for an ok flight.
 WindowSet make_windows(const FlightResult& flight, int samples_per_window);
+
+// `count` windows of `samples_per_window` samples starting at random samples
+// (each start uniform over the S - C + 1 possible ones, drawn from `rng`),
+// centred as above: pretraining's windows, as the reference draws one per
+// flight. A flight with status error, or S < C, gives none. Throws as make_windows.
+WindowSet sample_windows(const FlightResult& flight, int samples_per_window, int count, Rng& rng);
+
+// Appends `from`'s windows to `to` (an empty `to` takes `from`'s shape).
+// Throws std::invalid_argument for windows of another shape.
+void append_windows(WindowSet& to, const WindowSet& from);
 
 // The windows of the K most recent qualifying flights (flocking loss
 // F ≤ threshold; docs/design.md "One generation, as data", step 6). Flights are added oldest first.

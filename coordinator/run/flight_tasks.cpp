@@ -18,6 +18,45 @@ FlightSpec flight_spec(const Experiment& e, const std::vector<double>& genes, st
   return spec;
 }
 
+namespace {
+
+// The genes pretrain.controller ranges over, in its order.
+struct GeneRange {
+  std::vector<double> PretrainController::*range;
+  double Genes::*gene;
+};
+constexpr GeneRange kPretrainGenes[] = {
+    {&PretrainController::spread, &Genes::spread},
+    {&PretrainController::omega, &Genes::omega},
+    {&PretrainController::leader_sep_weight, &Genes::leader_sep_weight},
+    {&PretrainController::leader_ali_weight, &Genes::leader_ali_weight},
+    {&PretrainController::leader_coh_weight, &Genes::leader_coh_weight},
+    {&PretrainController::leader_sep_cutoff_m, &Genes::leader_sep_cutoff_m},
+    {&PretrainController::leader_ali_radius_m, &Genes::leader_ali_radius_m},
+    {&PretrainController::leader_coh_radius_m, &Genes::leader_coh_radius_m},
+    {&PretrainController::sep_weight, &Genes::sep_weight},
+    {&PretrainController::ali_weight, &Genes::ali_weight},
+    {&PretrainController::coh_weight, &Genes::coh_weight},
+    {&PretrainController::sep_cutoff_m, &Genes::sep_cutoff_m},
+    {&PretrainController::ali_radius_m, &Genes::ali_radius_m},
+    {&PretrainController::coh_radius_m, &Genes::coh_radius_m},
+};
+
+struct ShapeRange {
+  std::vector<double> PretrainShape::*range;
+  double TrajectoryShape::*value;
+};
+constexpr ShapeRange kPretrainShape[] = {
+    {&PretrainShape::sine_amplitude_m, &TrajectoryShape::sine_amplitude_m},
+    {&PretrainShape::sine_period_ratio_m, &TrajectoryShape::sine_period_ratio_m},
+    {&PretrainShape::chevron_period_m, &TrajectoryShape::chevron_period_m},
+    {&PretrainShape::chevron_half_width_m, &TrajectoryShape::chevron_half_width_m},
+};
+
+double draw(const std::vector<double>& range, Rng& rng) { return rng.uniform(range[0], range[1]); }
+
+}  // namespace
+
 std::vector<EvalTask> pretrain_tasks(const Experiment& e, std::uint64_t& next_task_id) {
   const PretrainConfig& pc = e.pretrain;
   std::vector<EvalTask> tasks;
@@ -27,12 +66,17 @@ std::vector<EvalTask> pretrain_tasks(const Experiment& e, std::uint64_t& next_ta
     const double lx = leader_rng.uniform(-1.0, 1.0);
     const double ly = leader_rng.uniform(-1.0, 1.0);
     const TrajectoryKind traj = pc.trajectories[static_cast<std::size_t>(i) % pc.trajectories.size()];
+    Genes genes = hand_tuned_genes(lx, ly);
+    Rng rng(derive_seed(e.seed, {seed_tag::pretrain_draw, n}));
+    for (const GeneRange& g : kPretrainGenes) genes.*g.gene = draw(pc.controller.*g.range, rng);
     EvalTask t;
     t.task_id = next_task_id++;
     t.generation = 0;
     t.index = i;
-    t.spec = flight_spec(e, to_vector(hand_tuned_genes(lx, ly)), derive_seed(e.seed, {seed_tag::pretrain_flight, n}),
-                         traj, false);
+    t.spec = flight_spec(e, to_vector(genes), derive_seed(e.seed, {seed_tag::pretrain_flight, n}), traj, false);
+    for (const ShapeRange& r : kPretrainShape) t.spec.flight.trajectory_shape.*r.value = draw(pc.trajectory_shape.*r.range, rng);
+    if (pc.leader == PretrainLeader::uniform)
+      t.spec.leader_id = static_cast<int>(leader_rng.below(static_cast<std::uint64_t>(e.flight.robots)));
     tasks.push_back(std::move(t));
   }
   return tasks;

@@ -21,6 +21,8 @@ inline constexpr std::uint64_t pretrain_split = 3;   // {tag}: the held-out spli
 inline constexpr std::uint64_t evolve_flight = 4;    // {tag, generation, index}
 inline constexpr std::uint64_t ga = 5;               // {tag}: the genetic algorithm
 inline constexpr std::uint64_t adversary = 6;        // {tag}: initial weights, shuffles, dropout
+inline constexpr std::uint64_t pretrain_draw = 7;    // {tag, i}: flight i's controller and trajectory shape
+inline constexpr std::uint64_t pretrain_windows = 8; // {tag, i}: flight i's training-window starts
 }  // namespace seed_tag
 
 // The spec of one flight of `genes` with `seed` on trajectory `trajectory`.
@@ -29,9 +31,12 @@ inline constexpr std::uint64_t adversary = 6;        // {tag}: initial weights, 
 FlightSpec flight_spec(const Experiment& e, const std::vector<double>& genes, std::uint64_t seed,
                        TrajectoryKind trajectory, bool bounded);
 
-// Pretraining's hand-tuned flights (pretrain.flights of them, trajectories
-// cycling through pretrain.trajectories), numbered from `next_task_id`, which
-// advances past them. Generation 0, index i.
+// Pretraining's flights (pretrain.flights of them, trajectories cycling
+// through pretrain.trajectories): the hand-tuned controller with every gene
+// in pretrain.controller and every trajectory-shape value in
+// pretrain.trajectory_shape drawn uniformly per flight, the leader as
+// pretrain.leader says. Numbered from `next_task_id`, which advances past
+// them. Generation 0, index i.
 std::vector<EvalTask> pretrain_tasks(const Experiment& e, std::uint64_t& next_task_id);
 
 // One generation's flights of chromosomes `xs` on flight.trajectory.

@@ -153,55 +153,110 @@ struct RunLoop::State {
     }
     const auto t0 = Clock::now();
     const std::vector<EvalTask> tasks = pretrain_tasks(exp, state.next_task_id);
-    display.milestone("pretraining: " + std::to_string(pc.flights) + " hand-tuned flights on " + evaluator.describe());
+    display.milestone("pretraining: " + std::to_string(pc.flights) + " flights on " + evaluator.describe());
     const auto outcomes = evaluate(tasks, RunPhase::pretrain, 0);
     const double flights_s = seconds_since(t0);
 
     const PretrainSplit split = pretrain_split(exp, tasks.size());
-    std::vector<const FlightResult*> train, test;
-    int failed = 0;
+    std::vector<const FlightResult*> test;
+    std::vector<std::size_t> test_ids;
+    WindowSet train;
+    int failed = 0, crashed = 0, train_flights = 0;
     for (std::size_t k = 0; k < split.order.size(); ++k) {
-      const FlightResult& r = outcomes[split.order[k]].result;
+      const std::size_t i = split.order[k];
+      const FlightResult& r = outcomes[i].result;
       if (r.status != FlightStatus::ok) {
         ++failed;
         continue;
       }
-      (k < split.test_count ? test : train).push_back(&r);
+      // A crashed flight is no flocking to learn from, and its leader is
+      // often the one robot still flying: it would teach and flatter the
+      // network with a cue that is not motion.
+      if (r.stats.crashed_robots > 0) {
+        ++crashed;
+        continue;
+      }
+      if (k < split.test_count) {
+        test.push_back(&r);
+        test_ids.push_back(i);
+      } else {
+        append_windows(train, training_windows(r, i));
+        ++train_flights;
+      }
     }
     for (std::size_t i = 0; i < tasks.size(); ++i)
       dir.append_flight(pretrain_flight_record(tasks[i], outcomes[i], score_flocking_only(outcomes[i].result, exp.objective),
                                                split.held_out[i], exp.objective));
 
     const auto t1 = Clock::now();
-    json history = pretrain_epochs(train, test);
-    const double held_out = test.empty() ? std::nan("") : adversary.accuracy_on(test);
+    const WindowSet held_out_windows = adversary.windows_of(test);
+    json history = pretrain_epochs(train, held_out_windows);
+    const double held_out = adversary.accuracy_on(held_out_windows);
+    const json held_out_by = held_out_breakdown(tasks, outcomes, test_ids);
     state.pretrain_report = {{"flights", pc.flights},
                              {"failed_flights", failed},
-                             {"train_flights", train.size()},
+                             {"crashed_flights_left_out", crashed},
+                             {"train_flights", train_flights},
                              {"test_flights", test.size()},
+                             {"train_windows", train.count()},
+                             {"test_windows", held_out_windows.count()},
                              {"epochs", pc.epochs},
                              {"train_loss", number_or_null(state.last_epoch.mean_loss)},
                              {"train_accuracy", number_or_null(state.last_epoch.accuracy)},
                              {"test_accuracy", number_or_null(held_out)},
+                             {"test_accuracy_by", held_out_by},
+                             {"chance", 1.0 / exp.flight.robots},
                              {"history", history}};
     dir.write_json("pretrain.json", state.pretrain_report);
     dir.append_timing({{"phase", "pretrain"}, {"flights_s", flights_s}, {"training_s", seconds_since(t1)}});
   }
 
+  // Held-out accuracy on subsets of the held-out flights: each trajectory
+  // class, and the flights that flock well (F <= κ) or not, with their
+  // flight and window counts.
+  json held_out_breakdown(const std::vector<EvalTask>& tasks, const std::vector<EvalOutcome>& outcomes,
+                          const std::vector<std::size_t>& test_ids) {
+    json by = json::object();
+    auto add = [&](const std::string& name, auto&& keep) {
+      std::vector<const FlightResult*> subset;
+      for (const std::size_t i : test_ids)
+        if (keep(tasks[i], outcomes[i].result)) subset.push_back(&outcomes[i].result);
+      const WindowSet w = adversary.windows_of(subset);
+      by[name] = {{"accuracy", number_or_null(adversary.accuracy_on(w))},
+                  {"flights", subset.size()},
+                  {"windows", w.count()}};
+    };
+    for (const TrajectoryKind kind : exp.pretrain.trajectories)
+      add(to_string(kind), [&](const EvalTask& t, const FlightResult&) { return t.spec.flight.trajectory == kind; });
+    auto flocks = [&](const FlightResult& r) { return flocking_loss(r.stats, exp.objective) <= exp.objective.kappa; };
+    add("F_at_most_kappa", [&](const EvalTask&, const FlightResult& r) { return flocks(r); });
+    add("F_above_kappa", [&](const EvalTask&, const FlightResult& r) { return !flocks(r); });
+    return by;
+  }
+
+  // Pretraining flight i's training windows: pretrain.windows_per_flight at
+  // random starts (seeded per flight), or every disjoint window for 0.
+  WindowSet training_windows(const FlightResult& r, std::size_t i) const {
+    const int per_flight = exp.pretrain.windows_per_flight;
+    if (per_flight == 0) return adversary.windows_of({&r});
+    Rng rng(derive_seed(exp.seed, {seed_tag::pretrain_windows, static_cast<std::uint64_t>(i)}));
+    return sample_windows(r, exp.discriminator.samples_per_window(), per_flight, rng);
+  }
+
   // Pretraining's epochs on `train`, reporting held-out accuracy on `test`
   // about 15 times; returns that history.
-  json pretrain_epochs(const std::vector<const FlightResult*>& train, const std::vector<const FlightResult*>& test) {
+  json pretrain_epochs(const WindowSet& train, const WindowSet& test) {
     const int epochs = exp.pretrain.epochs;
     json history = json::array();
     const int every = std::max(1, epochs / 15);
-    state.last_epoch = adversary.train_on(train, epochs, [&](int epoch, const EpochStats& r) {
+    state.last_epoch = adversary.pretrain(train, exp.pretrain, [&](int epoch, const EpochStats& r) {
       if (epoch % every != 0 && epoch != epochs) return;
-      const double held = test.empty() ? std::nan("") : adversary.accuracy_on(test);
+      const double held = adversary.accuracy_on(test);
       history.push_back({{"epoch", epoch}, {"loss", r.mean_loss}, {"train_accuracy", r.accuracy},
                          {"test_accuracy", number_or_null(held)}});
       display.milestone("pretraining epoch " + std::to_string(epoch) + "/" + std::to_string(epochs) + ": loss " +
                         std::to_string(r.mean_loss) + ", train accuracy " + std::to_string(r.accuracy) +
-                        (test.empty() ? "" : ", held-out accuracy " + std::to_string(held)));
+                        (test.count() == 0 ? "" : ", held-out accuracy " + std::to_string(held)));
     });
     return history;
   }

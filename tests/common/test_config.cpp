@@ -194,6 +194,16 @@ std::string value_text(const AnyValue&) {
 }
 
 template <class T>
+std::string value_text(const privflock::Interval& in) {
+  auto num = [](double x) {
+    std::ostringstream os;
+    os << x;
+    return os.str();
+  };
+  return "lo ≤ hi in [" + num(in.lo) + ", " + num(in.hi) + "]";
+}
+
+template <class T>
 std::string value_text(const NonEmpty&) { return "non-empty"; }
 template <class T>
 std::string value_text(const Path&) { return "path"; }

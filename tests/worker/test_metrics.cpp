@@ -42,6 +42,29 @@ TEST(Metrics, KnownSpacing) {
   EXPECT_NEAR(mv.var, 2.0 / 9.0, 1e-15);
 }
 
+// Crashed robots are as far from the flock as from its nearest flying robot:
+// two lying side by side 50 m behind the flock do not look well spaced.
+TEST(Metrics, CrashedRobotsSpacingIsToTheFlyingFlock) {
+  const std::vector<Vec3> p{{0, 0, 10}, {2, 0, 10}, {-50, 0, 0.25}, {-50.5, 0, 0.25}};
+  const std::vector<std::uint8_t> crashed{0, 0, 1, 1};
+  std::vector<double> nn(4);
+  nearest_flying_distances(p, crashed, nn);
+  EXPECT_EQ(nn[0], 2.0);
+  EXPECT_EQ(nn[1], 2.0);
+  EXPECT_NEAR(nn[2], std::hypot(50.0, 9.75), 1e-12);
+  EXPECT_NEAR(nn[3], std::hypot(50.5, 9.75), 1e-12);
+  // Nobody flying: the nearest robot of any kind.
+  nearest_flying_distances(p, std::vector<std::uint8_t>{1, 1, 1, 1}, nn);
+  EXPECT_EQ(nn[0], 2.0);
+  EXPECT_EQ(nn[2], 0.5);
+  // The accumulator's spacing uses it; min separation stays over all robots.
+  MetricsAccumulator acc(4, 10.0, 1);
+  acc.add_sample(p, std::vector<Vec3>(4), 0.0, crashed);
+  const FlightStats s = acc.stats(0);
+  EXPECT_GT(s.spacing_mean_m, 25.0);
+  EXPECT_EQ(s.min_separation_m, 0.5);
+}
+
 // Connectivity: a chain within range is connected; a gap beyond range splits it.
 TEST(Metrics, ProximityConnectivity) {
   std::vector<int> scratch;

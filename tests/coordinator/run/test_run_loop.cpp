@@ -55,7 +55,10 @@ TEST(RunLoop, ImprovesOverGenerations) {
   EXPECT_TRUE(fs::exists(dir + "/champions/min_F.csv"));
   EXPECT_TRUE(fs::exists(dir + "/summary.json"));
   const auto pretrain = nlohmann::json::parse(read_file(dir + "/pretrain.json"));
-  EXPECT_EQ(pretrain["test_flights"].get<int>() + pretrain["train_flights"].get<int>(), 12);
+  // Every pretraining flight is held out, trained on, or left out for a crash or a failure.
+  EXPECT_EQ(pretrain["test_flights"].get<int>() + pretrain["train_flights"].get<int>() +
+                pretrain["crashed_flights_left_out"].get<int>() + pretrain["failed_flights"].get<int>(),
+            12);
 }
 
 // One thread and two threads give byte-identical records and weights.
