@@ -39,6 +39,10 @@ FlightResult sample_result() {
   r.stats.collisions = 2;
   r.stats.min_separation_m = 0.61;
   r.stats.connected_fraction = 0.95;
+  r.stats.contact_steps = 17;
+  r.stats.crashed_robots = 3;
+  r.stats.first_crash_s = 42.125;
+  r.stats.leader_crashed = true;
   r.wall_time_s = 0.07;
   return r;
 }
@@ -54,6 +58,7 @@ TEST(Wire, FlightSpecRoundTrip) {
   spec.genes = hand_tuned_genes(0.3, -0.7);
   spec.seed = 0xFFFFFFFFFFFFFFFFull;
   spec.observation_hz = 2.0;
+  spec.leader_id = 11;
   idl::FlightTask task;
   task.run_id("r");
   task.task_id(7);
@@ -65,6 +70,7 @@ TEST(Wire, FlightSpecRoundTrip) {
   EXPECT_EQ(out.flight.robot.drag_per_s, spec.flight.robot.drag_per_s);
   EXPECT_EQ(to_vector(out.genes), to_vector(spec.genes));
   EXPECT_EQ(out.seed, spec.seed);
+  EXPECT_EQ(out.leader_id, 11);
 }
 
 // A spec with a bad flight section or gene count is rejected naming the field.
@@ -83,6 +89,9 @@ TEST(Wire, BadSpecNamesField) {
   w = to_idl(FlightSpec{});
   w.flight_json("{not json");
   EXPECT_THROW(from_idl(w), ConfigError);
+  w = to_idl(FlightSpec{});
+  w.leader_id(9);  // N = 9 robots: 0..8
+  EXPECT_THROW(from_idl(w), ConfigError);
 }
 
 // A flight result survives internal -> IDL -> CDR -> IDL -> internal bit for bit.
@@ -99,6 +108,10 @@ TEST(Wire, FlightResultRoundTrip) {
   EXPECT_EQ(out.stats.alignment_mean, r.stats.alignment_mean);
   EXPECT_EQ(out.stats.collisions, 2);
   EXPECT_EQ(out.stats.connected_fraction, 0.95);
+  EXPECT_EQ(out.stats.contact_steps, 17);
+  EXPECT_EQ(out.stats.crashed_robots, 3);
+  EXPECT_EQ(out.stats.first_crash_s, 42.125);
+  EXPECT_TRUE(out.stats.leader_crashed);
   ASSERT_EQ(out.observations.size(), r.observations.size());
   EXPECT_EQ(0, std::memcmp(out.observations.data(), r.observations.data(), r.observations.size() * sizeof(float)));
   EXPECT_EQ(result_problem(back, 9, 3), "");
