@@ -10,9 +10,19 @@
 #include <string>
 #include <vector>
 
+#include "common/flight.hpp"
 #include "common/rng.hpp"
+#include "coordinator/files/byte_io.hpp"
+#include "coordinator/nn/discriminator_net.hpp"
 
 namespace privflock::test {
+
+// L = Σ r ⊙ y for a fixed random r, so dL/dy = r.
+inline double dot(const std::vector<double>& a, const double* b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
 
 inline std::vector<double> random_vector(std::size_t n, Rng& rng, double scale = 1.0) {
   std::vector<double> v(n);
@@ -90,6 +100,40 @@ inline void synthetic_windows(int count, int robots, int samples, Rng& rng, std:
           w[(t * robots + r) * 3 + a] = static_cast<float>(p - offset[a]);
         }
   }
+}
+
+// A small network for gradient checks and quick training tests.
+inline nn::DiscriminatorShape small_shape() {
+  nn::DiscriminatorShape s;
+  s.robots = 4;
+  s.samples = 3;
+  s.channels = 3;
+  s.hidden = 7;
+  s.dropout = 0.5;
+  return s;
+}
+
+// A flight whose positions are a known function of sample, robot and axis.
+inline FlightResult fake_flight(int robots, int samples, int leader, float base = 0) {
+  FlightResult f;
+  f.robots = robots;
+  f.observation_samples = samples;
+  f.leader_id = leader;
+  f.observations.resize(static_cast<std::size_t>(samples) * robots * 3);
+  for (int t = 0; t < samples; ++t)
+    for (int r = 0; r < robots; ++r)
+      for (int a = 0; a < 3; ++a) f.observations[(t * robots + r) * 3 + a] = base + t * 10.f + r + a * 0.25f;
+  return f;
+}
+
+// The message of the FileFormatError f() throws (or a note that it threw none).
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const FileFormatError& e) {
+    return e.what();
+  }
+  return "(no FileFormatError)";
 }
 
 }  // namespace privflock::test

@@ -12,17 +12,9 @@
 namespace privflock {
 namespace {
 
-using nn::DiscriminatorShape;
+using test::small_shape;
 
-DiscriminatorShape small_shape() {
-  DiscriminatorShape s;
-  s.robots = 4;
-  s.samples = 3;
-  s.channels = 3;
-  s.hidden = 7;
-  s.dropout = 0.5;
-  return s;
-}
+using nn::DiscriminatorShape;
 
 // A separable task (the leader pulls ahead of the flock) reaches ≥ 95% held-out accuracy in a few epochs.
 TEST(DiscriminatorTrainingTest, LearnsSeparableSyntheticTask) {

@@ -11,14 +11,7 @@
 namespace privflock {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FileFormatError& e) {
-    return e.what();
-  }
-  return "(no FileFormatError)";
-}
+using test::error_of;
 
 nn::DiscriminatorNet<float> trained_net() {
   Discriminator d(nn::DiscriminatorShape{}, TrainerOptions{}, 17);

@@ -12,26 +12,8 @@
 namespace privflock {
 namespace {
 
-FlightResult fake_flight(int robots, int samples, int leader, float base = 0) {
-  FlightResult f;
-  f.robots = robots;
-  f.observation_samples = samples;
-  f.leader_id = leader;
-  f.observations.resize(static_cast<std::size_t>(samples) * robots * 3);
-  for (int t = 0; t < samples; ++t)
-    for (int r = 0; r < robots; ++r)
-      for (int a = 0; a < 3; ++a) f.observations[(t * robots + r) * 3 + a] = base + t * 10.f + r + a * 0.25f;
-  return f;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FileFormatError& e) {
-    return e.what();
-  }
-  return "(no FileFormatError)";
-}
+using test::fake_flight;
+using test::error_of;
 
 // Windows are disjoint blocks [k·C, k·C + C), centred on the first sample's mean position; leftovers dropped.
 TEST(WindowsTest, DisjointBlocksCentredOnFirstSample) {

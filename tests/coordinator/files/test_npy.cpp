@@ -9,14 +9,7 @@
 namespace privflock {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FileFormatError& e) {
-    return e.what();
-  }
-  return "(no FileFormatError)";
-}
+using test::error_of;
 
 // .npy: float32 [S,C,N,3] and int32 [S] round-trip; NumPy header rules (64-byte alignment, v1.0).
 TEST(NpyTest, RoundTrip) {

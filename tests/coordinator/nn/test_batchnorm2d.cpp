@@ -11,14 +11,8 @@ namespace privflock::nn {
 namespace {
 
 using test::check_gradient;
+using test::dot;
 using test::random_vector;
-
-// L = Σ r ⊙ y for a fixed random r, so dL/dy = r.
-double dot(const std::vector<double>& a, const double* b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
-}
 
 // BatchNorm2d training mode: input, γ and β gradients match finite differences.
 TEST(BatchNormTest, TrainingGradientsMatchFiniteDifferences) {

@@ -12,19 +12,11 @@
 namespace privflock {
 namespace {
 
+using test::small_shape;
+
 using nn::DiscriminatorNet;
 using nn::DiscriminatorShape;
 using nn::Mode;
-
-DiscriminatorShape small_shape() {
-  DiscriminatorShape s;
-  s.robots = 4;
-  s.samples = 3;
-  s.channels = 3;
-  s.hidden = 7;
-  s.dropout = 0.5;
-  return s;
-}
 
 // Whole network (train mode, dropout on with a replayed mask): every parameter's
 // gradient and the input gradient match finite differences of the mean cross-entropy.
