@@ -54,6 +54,10 @@ void Adversary::load_weights(const std::string& path) { load_weights_into(impl_-
 
 std::string Adversary::weights_bytes() const { return encode_weights(impl_->disc.network()); }
 
+void Adversary::set_weights(const std::string& bytes, const std::string& source) {
+  decode_weights_into(impl_->disc.network(), bytes, source);
+}
+
 int Adversary::window_count(const FlightResult& r) const { return make_windows(r, impl_->shape.samples).count(); }
 
 FlightScore Adversary::judge(const FlightResult& r, const ObjectiveConfig& objective) {

@@ -31,6 +31,9 @@ class Adversary {
   void load_weights(const std::string& path);
   // The weights file bytes (coordinator/adversary/weights_file.hpp format).
   std::string weights_bytes() const;
+  // Replaces the weights with weights-file bytes (as weights_bytes() gives);
+  // throws as load_weights, naming `source`.
+  void set_weights(const std::string& bytes, const std::string& source);
 
   // Windows of one flight (non-overlapping, centred), labelled with its leader.
   int window_count(const FlightResult& r) const;

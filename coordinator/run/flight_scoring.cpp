@@ -17,6 +17,13 @@ ScoredFlight score_flight(const FlightResult& r, Adversary& adversary, const Obj
   return s;
 }
 
+ScoredFlight score_flight(const FlightResult& r, Adversary& adversary, Adversary& pretrained,
+                          const ObjectiveConfig& objective) {
+  ScoredFlight s = score_flight(r, adversary, objective);
+  if (s.ok) s.pretrained = pretrained.judge(r, objective);
+  return s;
+}
+
 ScoredFlight score_flocking_only(const FlightResult& r, const ObjectiveConfig& objective) {
   ScoredFlight s;
   if (r.status != FlightStatus::ok) return s;

@@ -10,7 +10,7 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr int kCheckpointVersion = 3;
+constexpr int kCheckpointVersion = 4;
 
 json exact_reals(const std::vector<double>& v) {
   json a = json::array();
@@ -128,12 +128,13 @@ std::string encode_run_checkpoint(const Experiment& e, const RunCheckpointParts&
              {"flight_wall_sum_s", exact_real(s.flight_wall_sum_s)},
              {"run_wall_s", exact_real(run_wall_s)}};
   c.blobs["adversary"] = p.adversary.save_state();
+  c.blobs["pretrained_weights"] = p.pretrained.weights_bytes();
   c.blobs["observations"] = p.book.encode_observations();
   return encode_checkpoint(c);
 }
 
 void restore_run_checkpoint(const CheckpointFile& c, const Experiment& e, RunState& state, GeneticAlgorithm& ga,
-                            PopulationBook& book, Adversary& adversary) {
+                            PopulationBook& book, Adversary& adversary, Adversary& pretrained) {
   check_checkpoint_identity(c, e);
   try {
     restore_state(c.state, state);
@@ -147,6 +148,7 @@ void restore_run_checkpoint(const CheckpointFile& c, const Experiment& e, RunSta
   if (b == c.state.end()) throw std::runtime_error("checkpoint state lacks the population book");
   book.restore(*b, blob(c, "observations"));
   adversary.restore_state(blob(c, "adversary"));
+  pretrained.set_weights(blob(c, "pretrained_weights"), "checkpoint pretrained weights");
 }
 
 LogOffsets checkpoint_log_offsets(const CheckpointFile& c) {

@@ -45,6 +45,7 @@ struct RunCheckpointParts {
   const GeneticAlgorithm& ga;
   const PopulationBook& book;
   const Adversary& adversary;
+  const Adversary& pretrained;  // the discriminator as pretraining left it
 };
 
 // The checkpoint's bytes. `run_wall_s` replaces state.run_wall_s (the wall
@@ -59,7 +60,7 @@ void check_checkpoint_identity(const CheckpointFile& c, const Experiment& e);
 // Restores every part from `c`. Throws std::runtime_error when the checkpoint
 // is of another version or another experiment (naming both), or malformed.
 void restore_run_checkpoint(const CheckpointFile& c, const Experiment& e, RunState& state, GeneticAlgorithm& ga,
-                            PopulationBook& book, Adversary& adversary);
+                            PopulationBook& book, Adversary& adversary, Adversary& pretrained);
 
 // The log sizes a checkpoint covers (a resume cuts the logs back to them).
 // Throws std::runtime_error when the checkpoint lacks them.

@@ -59,7 +59,8 @@ struct RunLoop::State {
         evaluator(ev),
         display(disp),
         ga(e.ga, gene_bounds(false), gene_bounds(true), derive_seed(e.seed, {seed_tag::ga})),
-        adversary(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})) {}
+        adversary(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})),
+        pretrained(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})) {}
 
   const Experiment exp;
   RunDirectory& dir;
@@ -71,6 +72,7 @@ struct RunLoop::State {
   RunState state;
   GeneticAlgorithm ga;
   Adversary adversary;
+  Adversary pretrained;  // frozen after pretraining: the paper's second P
   PopulationBook book;
 
   // Not checkpointed.
@@ -130,7 +132,7 @@ struct RunLoop::State {
 
   void checkpoint() {
     dir.write_bytes("discriminator.bin", adversary.weights_bytes());
-    const std::string bytes = encode_run_checkpoint(exp, {state, ga, book, adversary},
+    const std::string bytes = encode_run_checkpoint(exp, {state, ga, book, adversary, pretrained},
                                                     state.run_wall_s + seconds_since(started), dir.offsets());
     write_file_atomic(dir.checkpoint_path(), bytes);
   }
@@ -278,7 +280,7 @@ struct RunLoop::State {
     std::vector<double> genetic;
     std::vector<FlightRef> refs;
     for (std::size_t i = 0; i < tasks.size(); ++i) {
-      scores.push_back(score_flight(outcomes[i].result, adversary, exp.objective));
+      scores.push_back(score_flight(outcomes[i].result, adversary, pretrained, exp.objective));
       genetic.push_back(scores.back().genetic);
       dir.append_flight(flight_record(tasks[i], outcomes[i], phase, scores.back(), exp.objective));
       refs.push_back(flight_ref(tasks[i], g, xs[i], scores.back()));
@@ -409,7 +411,7 @@ void RunLoop::add_status_listener(StatusListener l) { s_->listeners.push_back(st
 
 void RunLoop::restore(const CheckpointFile& c) {
   State& s = *s_;
-  restore_run_checkpoint(c, s.exp, s.state, s.ga, s.book, s.adversary);
+  restore_run_checkpoint(c, s.exp, s.state, s.ga, s.book, s.adversary, s.pretrained);
 }
 
 nlohmann::json RunLoop::run() {
@@ -417,6 +419,7 @@ nlohmann::json RunLoop::run() {
   s.started = Clock::now();
   if (s.state.phase == RunPhase::pretrain) {
     s.pretrain();
+    s.pretrained.set_weights(s.adversary.weights_bytes(), "pretrained");
     s.state.phase = RunPhase::initial;
     s.checkpoint();
   }

@@ -107,6 +107,10 @@ json flight_record(const EvalTask& t, const EvalOutcome& o, RunPhase phase, cons
     j["adversary"] = {{"accuracy", s.adversary.accuracy},
                       {"confidence", s.adversary.confidence},
                       {"windows", s.adversary.windows}};
+  if (s.pretrained) {
+    j["P_pretrained"] = number_or_null(s.pretrained->privacy_loss);
+    j["pretrained_adversary"] = {{"accuracy", s.pretrained->accuracy}, {"confidence", s.pretrained->confidence}};
+  }
   return j;
 }
 

@@ -24,7 +24,8 @@ namespace privflock {
 
 // One flights.jsonl line: ids, phase, seed, trajectory, genes, status (and
 // error), leader, worker, attempts, wall time, metrics m and extras (ok
-// flights), F, P, Υ and the adversary's verdict (ok flights).
+// flights), F, P, Υ and the adversary's verdict (ok flights), and the
+// pretrained discriminator's P and verdict where scored.
 nlohmann::json flight_record(const EvalTask& t, const EvalOutcome& o, RunPhase phase, const ScoredFlight& s,
                              const ObjectiveConfig& objective);
 // A pretraining flight's line: as above with "held_out" and without P, Υ and

@@ -84,11 +84,11 @@ TEST(RunCheckpoint, RestoreThenEncodeGivesTheSameState) {
   RunState state;
   GeneticAlgorithm ga(e.ga, std::vector<double>(16, 0.0), std::vector<double>(16, 1.0), 1);
   PopulationBook book;
-  Adversary adversary(e.discriminator, e.flight.robots, 1);
-  restore_run_checkpoint(c, e, state, ga, book, adversary);
+  Adversary adversary(e.discriminator, e.flight.robots, 1), pretrained(e.discriminator, e.flight.robots, 2);
+  restore_run_checkpoint(c, e, state, ga, book, adversary, pretrained);
   const LogOffsets logs = checkpoint_log_offsets(c);
-  const CheckpointFile again =
-      decode_checkpoint(encode_run_checkpoint(e, {state, ga, book, adversary}, state.run_wall_s, logs), "again");
+  const CheckpointFile again = decode_checkpoint(
+      encode_run_checkpoint(e, {state, ga, book, adversary, pretrained}, state.run_wall_s, logs), "again");
   EXPECT_EQ(again.state.dump(), c.state.dump());
   EXPECT_EQ(again.blobs, c.blobs);
   EXPECT_EQ(checkpoint_phase(again), RunPhase::finished);
@@ -100,16 +100,16 @@ TEST(RunCheckpoint, OtherVersionIsRefused) {
   const std::string dir = fresh_dir("version");
   run(e, dir);
   CheckpointFile c = decode_checkpoint(read_file(dir + "/checkpoint/state.ckpt"), "test");
-  c.state["version"] = 1;
+  c.state["version"] = 3;
   RunState state;
   GeneticAlgorithm ga(e.ga, std::vector<double>(16, 0.0), std::vector<double>(16, 1.0), 1);
   PopulationBook book;
-  Adversary adversary(e.discriminator, e.flight.robots, 1);
+  Adversary adversary(e.discriminator, e.flight.robots, 1), pretrained(e.discriminator, e.flight.robots, 2);
   try {
-    restore_run_checkpoint(c, e, state, ga, book, adversary);
-    FAIL() << "version 1 accepted";
+    restore_run_checkpoint(c, e, state, ga, book, adversary, pretrained);
+    FAIL() << "version 3 accepted";
   } catch (const std::runtime_error& err) {
-    EXPECT_NE(std::string(err.what()).find("version 1"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("version 3"), std::string::npos) << err.what();
   }
 }
 
