@@ -5,6 +5,7 @@
 //   timings.jsonl       one line per generation: wall-clock timings
 //   pretrain.json       pretraining report
 //   discriminator.bin   the current discriminator weights
+//   pretrained.bin      the discriminator's weights when pretraining ended
 //   checkpoint/state.ckpt  the last checkpoint (atomic)
 //   champions/*.csv     full-rate re-simulations of the champions
 //   summary.json        written at the end

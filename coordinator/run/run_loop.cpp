@@ -419,7 +419,9 @@ nlohmann::json RunLoop::run() {
   s.started = Clock::now();
   if (s.state.phase == RunPhase::pretrain) {
     s.pretrain();
-    s.pretrained.set_weights(s.adversary.weights_bytes(), "pretrained");
+    const std::string pretrained = s.adversary.weights_bytes();
+    s.pretrained.set_weights(pretrained, "pretrained");
+    s.dir.write_bytes("pretrained.bin", pretrained);
     s.state.phase = RunPhase::initial;
     s.checkpoint();
   }
