@@ -177,11 +177,11 @@ int run_dashboard(DdsFeed& feed, const Options& o) {
 }  // namespace
 }  // namespace privflock::monitor
 
-int main(int argc, char** argv) {
-  using namespace privflock::monitor;
-  namespace dds = privflock::dds;
-  using privflock::ClusterConfig;
-  Options o;
+namespace privflock::monitor {
+namespace {
+
+// Parses the command line into `o`; -1 to go on, else the exit code.
+int parse_options(int argc, char** argv, Options& o) {
   CLI::App app{
       "flock-monitor: watches privflock runs and the worker pool on a DDS domain.\n"
       "Default: a live dashboard (q or Ctrl-C quits). --once [--json]: one snapshot. --follow: one line per event.\n"
@@ -220,7 +220,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 60.0));
   app.add_flag("--ascii", o.ascii,
                "Plain ASCII dashboard ('#' bars, \"Y\" for Upsilon); the default uses Unicode when the locale is UTF-8");
-  if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
+  return privflock::parse_command_line(app, argc, argv);
+}
+
+}  // namespace
+}  // namespace privflock::monitor
+
+int main(int argc, char** argv) {
+  using namespace privflock::monitor;
+  namespace dds = privflock::dds;
+  using privflock::ClusterConfig;
+  Options o;
+  if (const int code = parse_options(argc, argv, o); code >= 0) return code;
   if (o.json && !o.once && !o.follow) {
     std::fprintf(stderr, "flock-monitor: --json needs --once or --follow\n");
     return 2;

@@ -160,47 +160,22 @@ struct RunLoop::State {
     const double flights_s = seconds_since(t0);
 
     const PretrainSplit split = pretrain_split(exp, tasks.size());
-    std::vector<const FlightResult*> test;
-    std::vector<std::size_t> test_ids;
-    WindowSet train;
-    int failed = 0, crashed = 0, train_flights = 0;
-    for (std::size_t k = 0; k < split.order.size(); ++k) {
-      const std::size_t i = split.order[k];
-      const FlightResult& r = outcomes[i].result;
-      if (r.status != FlightStatus::ok) {
-        ++failed;
-        continue;
-      }
-      // A crashed flight is no flocking to learn from, and its leader is
-      // often the one robot still flying: it would teach and flatter the
-      // network with a cue that is not motion.
-      if (r.stats.crashed_robots > 0) {
-        ++crashed;
-        continue;
-      }
-      if (k < split.test_count) {
-        test.push_back(&r);
-        test_ids.push_back(i);
-      } else {
-        append_windows(train, training_windows(r, i));
-        ++train_flights;
-      }
-    }
+    const PretrainData data = pretrain_data(outcomes, split);
     for (std::size_t i = 0; i < tasks.size(); ++i)
       dir.append_flight(pretrain_flight_record(tasks[i], outcomes[i], score_flocking_only(outcomes[i].result, exp.objective),
                                                split.held_out[i], exp.objective));
 
     const auto t1 = Clock::now();
-    const WindowSet held_out_windows = adversary.windows_of(test);
-    json history = pretrain_epochs(train, held_out_windows);
+    const WindowSet held_out_windows = adversary.windows_of(data.test);
+    json history = pretrain_epochs(data.train, held_out_windows);
     const double held_out = adversary.accuracy_on(held_out_windows);
-    const json held_out_by = held_out_breakdown(tasks, outcomes, test_ids);
+    const json held_out_by = held_out_breakdown(tasks, outcomes, data.test_ids);
     state.pretrain_report = {{"flights", pc.flights},
-                             {"failed_flights", failed},
-                             {"crashed_flights_left_out", crashed},
-                             {"train_flights", train_flights},
-                             {"test_flights", test.size()},
-                             {"train_windows", train.count()},
+                             {"failed_flights", data.failed},
+                             {"crashed_flights_left_out", data.crashed},
+                             {"train_flights", data.train_flights},
+                             {"test_flights", data.test.size()},
+                             {"train_windows", data.train.count()},
                              {"test_windows", held_out_windows.count()},
                              {"epochs", pc.epochs},
                              {"train_loss", number_or_null(state.last_epoch.mean_loss)},
@@ -211,6 +186,42 @@ struct RunLoop::State {
                              {"history", history}};
     dir.write_json("pretrain.json", state.pretrain_report);
     dir.append_timing({{"phase", "pretrain"}, {"flights_s", flights_s}, {"training_s", seconds_since(t1)}});
+  }
+
+  // Pretraining's data: the training windows, the held-out flights, and the
+  // flights left out.
+  struct PretrainData {
+    WindowSet train;
+    std::vector<const FlightResult*> test;
+    std::vector<std::size_t> test_ids;  // task positions of `test`
+    int failed = 0, crashed = 0, train_flights = 0;
+  };
+
+  PretrainData pretrain_data(const std::vector<EvalOutcome>& outcomes, const PretrainSplit& split) const {
+    PretrainData d;
+    for (std::size_t k = 0; k < split.order.size(); ++k) {
+      const std::size_t i = split.order[k];
+      const FlightResult& r = outcomes[i].result;
+      if (r.status != FlightStatus::ok) {
+        ++d.failed;
+        continue;
+      }
+      // A crashed flight is no flocking to learn from, and its leader is
+      // often the one robot still flying: it would teach and flatter the
+      // network with a cue that is not motion.
+      if (r.stats.crashed_robots > 0) {
+        ++d.crashed;
+        continue;
+      }
+      if (k < split.test_count) {
+        d.test.push_back(&r);
+        d.test_ids.push_back(i);
+      } else {
+        append_windows(d.train, training_windows(r, i));
+        ++d.train_flights;
+      }
+    }
+    return d;
   }
 
   // Held-out accuracy on subsets of the held-out flights: each trajectory
