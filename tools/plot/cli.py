@@ -1,0 +1,233 @@
+"""The flock-plot command line."""
+
+import argparse
+import os
+import sys
+import time
+
+from .rundir import Run, RunError
+
+EXIT_OK, EXIT_RUNTIME, EXIT_BAD_INPUT, EXIT_STOPPED = 0, 1, 2, 130
+
+
+def _figure_names():
+    # The registry lives with matplotlib-free descriptions; importing figures
+    # imports NumPy only, so --help works without matplotlib.
+    from .figures import FIGURES
+    return FIGURES
+
+
+def _parser():
+    figures = _figure_names()
+    listing = "\n".join("  %-10s %s" % (name, desc) for name, (_, desc) in figures.items())
+    epilog = (
+        "figures (each NAME.png, NAME.svg and NAME.csv, the numbers drawn; some write more CSVs):\n"
+        + listing + "\n\n"
+        "Runs are grouped into panels by trajectory class (experiment.json flight.trajectory) and\n"
+        "experiment name, in the paper's order line, sine, chevron. Runs of one experiment share a\n"
+        "panel: box plots pool them (with each run's median drawn on top), lines are drawn per run.\n"
+        "F and Υ are drawn on a symlog axis (linear in [-1, 1]); values above 1e4 (failed flights\n"
+        "score 1e9) are drawn at 1e4 and the axis label says so; the CSVs keep the true values.\n"
+        "A figure the runs cannot support yet (e.g. champions before a run finishes) is skipped\n"
+        "with a one-line note.\n\n"
+        "Not drawn here: the supplementary SM2 (generalisation matrix) and SM3 (noise robustness)\n"
+        "need a flock-eval tool's results, which do not exist yet.\n\n"
+        "exit codes: 0 done (figures the runs cannot support are skipped), 1 matplotlib missing or\n"
+        "an output file could not be written, 2 bad command line or a missing or damaged file in a\n"
+        "run directory (the message names it), 130 stopped (Ctrl-C during --follow).")
+    p = argparse.ArgumentParser(
+        prog="flock-plot",
+        usage="flock-plot RUN_DIR... [--out DIR] [--figure NAME]... [--dpi N]\n"
+              "       flock-plot --follow RUN_DIR [RUN_DIR...] [--out DIR] [--interval S]",
+        description="Draws the paper's figures (Zheng et al., RA-L 2020) from privflock run directories "
+                    "alone, as PNG and SVG, each with a CSV of the numbers it draws.",
+        epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("runs", nargs="*", metavar="RUN_DIR", help="run directories (flock-coordinator --out)")
+    p.add_argument("--out", metavar="DIR",
+                   help="folder for the figures (created if needed); default RUN_DIR/figures when one run is "
+                        "given (or followed)")
+    p.add_argument("--figure", action="append", metavar="NAME", choices=list(figures),
+                   help="draw only this figure; repeatable (default: every figure the runs support)")
+    p.add_argument("--follow", metavar="RUN_DIR",
+                   help="redraw the figures whenever a generation lands in RUN_DIR/generations.jsonl (polled); "
+                        "waits for the run to start, exits 0 once summary.json appears and the last figures "
+                        "are drawn, or 130 on Ctrl-C. Other RUN_DIRs are drawn alongside")
+    p.add_argument("--interval", metavar="S", type=float, default=2.0,
+                   help="with --follow: seconds between polls (default 2)")
+    p.add_argument("--dpi", metavar="N", type=int, default=300, help="PNG resolution (default 300)")
+    return p
+
+
+def _labels(runs):
+    """Run labels (folder names), made unique with their parent folder."""
+    def base(r, depth):
+        parts = os.path.abspath(r.path).split(os.sep)
+        return "/".join(parts[-depth:])
+    for depth in (1, 2, 3):
+        labels = [base(r, depth) for r in runs]
+        if len(set(labels)) == len(labels):
+            break
+    seen = {}
+    for r, label in zip(runs, labels):
+        seen[label] = seen.get(label, 0) + 1
+        r.label = label if seen[label] == 1 else "%s#%d" % (label, seen[label])
+
+
+def _flatten(obj, prefix=""):
+    if isinstance(obj, dict):
+        out = {}
+        for k, v in obj.items():
+            out.update(_flatten(v, prefix + k + "."))
+        return out
+    return {prefix[:-1]: obj}
+
+
+# Settings that may differ between runs of one experiment.
+_PER_RUN_KEYS = ("seed", "cluster.")
+
+
+def _compare_settings(runs):
+    """A note for runs that share an experiment name but not its settings
+    (other than the seed and the cluster section): they are pooled anyway."""
+    groups = {}
+    for r in runs:
+        groups.setdefault((r.trajectory, r.name), []).append(r)
+    for group in groups.values():
+        first = _flatten(group[0].experiment)
+        for r in group[1:]:
+            other = _flatten(r.experiment)
+            diff = sorted(k for k in set(first) | set(other)
+                          if first.get(k) != other.get(k) and not any(k == p or k.startswith(p)
+                                                                        for p in _PER_RUN_KEYS))
+            if diff:
+                shown = ", ".join("%s (%s: %s, %s: %s)" % (k, group[0].label, first.get(k), r.label, other.get(k))
+                                  for k in diff[:3])
+                r.notes.append("runs %s and %s share the experiment name %s but differ in %s%s; they are drawn "
+                               "as one experiment" % (group[0].label, r.label, r.name, shown,
+                                                      " and %d more" % (len(diff) - 3) if len(diff) > 3 else ""))
+
+
+def _load(paths, names):
+    from .figures import NEEDS_CHAMPIONS
+    need_champions = any(n in NEEDS_CHAMPIONS for n in names)
+    runs = [Run(p, load_champions=need_champions) for p in paths]
+    _labels(runs)
+    _compare_settings(runs)
+    return runs
+
+
+def _draw(runs, names, out, dpi, say):
+    from .figures import FIGURES, Context, Skip
+    ctx = Context(runs, out, dpi)
+    drawn = 0
+    for name in names:
+        try:
+            paths = FIGURES[name][0](ctx)
+        except Skip as e:
+            say("flock-plot: skipping %s: %s" % (name, e))
+            continue
+        drawn += 1
+        say("%s: %s" % (name, ", ".join(os.path.relpath(p) if not os.path.isabs(out) else p for p in paths)))
+    return drawn
+
+
+def _check_matplotlib():
+    try:
+        import matplotlib  # noqa: F401
+        import numpy  # noqa: F401
+    except ImportError as e:
+        print("flock-plot: needs python3-matplotlib and python3-numpy (deploy/install-deps.sh installs them): %s"
+              % e, file=sys.stderr)
+        sys.exit(EXIT_RUNTIME)
+
+
+def _make_out(out):
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        print("flock-plot: cannot create the output folder %s (%s)" % (out, e.strerror), file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def _notes(runs, seen):
+    for r in runs:
+        for n in r.notes:
+            if n not in seen:
+                seen.add(n)
+                print("flock-plot: note: " + n, file=sys.stderr)
+
+
+def main(argv=None):
+    try:
+        import numpy  # noqa: F401  (figures.py needs it even for --help)
+    except ImportError:
+        print("flock-plot: needs python3-numpy (deploy/install-deps.sh installs it)", file=sys.stderr)
+        return EXIT_RUNTIME
+    parser = _parser()
+    args = parser.parse_args(argv)
+    from .figures import FIGURES
+    names = list(dict.fromkeys(args.figure)) if args.figure else list(FIGURES)
+    paths = list(dict.fromkeys(args.runs + ([args.follow] if args.follow else [])))
+    if not paths:
+        parser.error("give at least one RUN_DIR (or --follow RUN_DIR)")
+    if args.interval <= 0:
+        parser.error("--interval must be positive")
+    if not 30 <= args.dpi <= 1200:
+        parser.error("--dpi must be in [30, 1200]")
+    out = args.out
+    if out is None:
+        if len(paths) > 1:
+            parser.error("--out DIR is needed with several run directories")
+        out = os.path.join(paths[0], "figures")
+    try:
+        if args.follow:
+            return _follow(args, paths, names, out)
+        runs = _load(paths, names)
+        _check_matplotlib()
+        _make_out(out)
+        _notes(runs, set())
+        _draw(runs, names, out, args.dpi, print)
+        return EXIT_OK
+    except RunError as e:
+        print("flock-plot: %s" % e, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as e:
+        print("flock-plot: cannot write %s (%s)" % (e.filename or out, e.strerror), file=sys.stderr)
+        return EXIT_RUNTIME
+
+
+def _follow(args, paths, names, out):
+    """Redraws when generations.jsonl grows; ends once summary.json exists."""
+    target = args.follow
+    _check_matplotlib()
+    seen_notes = set()
+    last = None
+    waiting = False
+    try:
+        while True:
+            if not os.path.exists(os.path.join(target, "experiment.json")):
+                if not waiting:
+                    print("flock-plot: waiting for %s to start (no experiment.json yet)" % target, file=sys.stderr)
+                    waiting = True
+                time.sleep(args.interval)
+                continue
+            gens = os.path.join(target, "generations.jsonl")
+            finished = os.path.exists(os.path.join(target, "summary.json"))
+            key = (os.path.getsize(gens) if os.path.exists(gens) else -1, finished)
+            if key != last:
+                runs = _load(paths, names)
+                _notes(runs, seen_notes)
+                _make_out(out)
+                followed = runs[paths.index(target)]
+                drawn = _draw(runs, names, out, args.dpi, lambda s: None if not s.startswith("flock-plot") else
+                              print(s, file=sys.stderr) if finished else None)
+                print("flock-plot: %s: generation %d of %d%s, %d figures in %s"
+                      % (followed.label, len(followed.generations) - 1, followed.generations_planned,
+                         " (finished)" if followed.finished else "", drawn, out), flush=True)
+                last = key
+                if followed.finished:
+                    return EXIT_OK
+            time.sleep(args.interval)
+    except KeyboardInterrupt:
+        print("flock-plot: stopped", file=sys.stderr)
+        return EXIT_STOPPED
