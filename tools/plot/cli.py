@@ -17,9 +17,13 @@ def _figure_names():
     return FIGURES
 
 
+def _listing(figures):
+    return "\n".join("  %-22s %s" % (name, desc) for name, (_, desc) in figures.items())
+
+
 def _parser():
     figures = _figure_names()
-    listing = "\n".join("  %-10s %s" % (name, desc) for name, (_, desc) in figures.items())
+    listing = _listing(figures)
     epilog = (
         "figures (each NAME.png, NAME.svg and NAME.csv, the numbers drawn; some write more CSVs):\n"
         + listing + "\n\n"
@@ -38,7 +42,8 @@ def _parser():
     p = argparse.ArgumentParser(
         prog="flock-plot",
         usage="flock-plot RUN_DIR... [--out DIR] [--figure NAME]... [--dpi N]\n"
-              "       flock-plot --follow RUN_DIR [RUN_DIR...] [--out DIR] [--interval S]",
+              "       flock-plot --follow RUN_DIR [RUN_DIR...] [--out DIR] [--interval S]\n"
+              "       flock-plot --list",
         description="Draws the paper's figures (Zheng et al., RA-L 2020) from privflock run directories "
                     "alone, as PNG and SVG, each with a CSV of the numbers it draws.",
         epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -55,6 +60,7 @@ def _parser():
     p.add_argument("--interval", metavar="S", type=float, default=2.0,
                    help="with --follow: seconds between polls (default 2)")
     p.add_argument("--dpi", metavar="N", type=int, default=300, help="PNG resolution (default 300)")
+    p.add_argument("--list", action="store_true", help="list the figure names and what each draws, then exit")
     return p
 
 
@@ -166,6 +172,9 @@ def main(argv=None):
     parser = _parser()
     args = parser.parse_args(argv)
     from .figures import FIGURES
+    if args.list:
+        print(_listing(FIGURES))
+        return EXIT_OK
     names = list(dict.fromkeys(args.figure)) if args.figure else list(FIGURES)
     paths = list(dict.fromkeys(args.runs + ([args.follow] if args.follow else [])))
     if not paths:
