@@ -5,3 +5,12 @@ privflock_add_gtest(test_tools SOURCES test_monitor_state.cpp test_monitor_rende
 # and a self-test showing the checker catches a broken rule.
 add_test(NAME include_rules COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_rules.py ${PROJECT_SOURCE_DIR})
 add_test(NAME include_rules_self_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_rules.py --self-test)
+
+# flock-plot on a tiny real run (made once by the test with flock-coordinator,
+# which publishes progress over DDS: run inside the private namespace, as
+# `make test` runs ctest): every figure drawn, its CSV equal to the run's
+# records, damaged and missing files exit 2 naming the file, --follow.
+add_test(NAME flock_plot
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_flock_plot.py $<TARGET_FILE:flock-coordinator>
+          ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
+set_tests_properties(flock_plot PROPERTIES TIMEOUT 240)

@@ -122,7 +122,13 @@ def _load(paths, names):
     return runs
 
 
-def _draw(runs, names, out, dpi, say):
+def _stderr(line):
+    print(line, file=sys.stderr)
+
+
+def _draw(runs, names, out, dpi, said=print, skipped=_stderr):
+    """Draws the figures; said(line) for each figure drawn (its files),
+    skipped(line) for each the runs cannot support. Returns how many were drawn."""
     from .figures import FIGURES, Context, Skip
     ctx = Context(runs, out, dpi)
     drawn = 0
@@ -130,10 +136,10 @@ def _draw(runs, names, out, dpi, say):
         try:
             paths = FIGURES[name][0](ctx)
         except Skip as e:
-            say("flock-plot: skipping %s: %s" % (name, e))
+            skipped("flock-plot: skipping %s: %s" % (name, e))
             continue
         drawn += 1
-        say("%s: %s" % (name, ", ".join(os.path.relpath(p) if not os.path.isabs(out) else p for p in paths)))
+        said("%s: %s" % (name, ", ".join(os.path.relpath(p) if not os.path.isabs(out) else p for p in paths)))
     return drawn
 
 
@@ -195,7 +201,7 @@ def main(argv=None):
         _check_matplotlib()
         _make_out(out)
         _notes(runs, set())
-        _draw(runs, names, out, args.dpi, print)
+        _draw(runs, names, out, args.dpi)
         return EXIT_OK
     except RunError as e:
         print("flock-plot: %s" % e, file=sys.stderr)
@@ -214,13 +220,14 @@ def _follow(args, paths, names, out):
     waiting = False
     try:
         while True:
-            if not os.path.exists(os.path.join(target, "experiment.json")):
+            gens = os.path.join(target, "generations.jsonl")
+            if not os.path.exists(gens):
                 if not waiting:
-                    print("flock-plot: waiting for %s to start (no experiment.json yet)" % target, file=sys.stderr)
+                    print("flock-plot: waiting for %s's first generation (no generations.jsonl yet)" % target,
+                          file=sys.stderr)
                     waiting = True
                 time.sleep(args.interval)
                 continue
-            gens = os.path.join(target, "generations.jsonl")
             finished = os.path.exists(os.path.join(target, "summary.json"))
             key = (os.path.getsize(gens) if os.path.exists(gens) else -1, finished)
             if key != last:
@@ -228,8 +235,9 @@ def _follow(args, paths, names, out):
                 _notes(runs, seen_notes)
                 _make_out(out)
                 followed = runs[paths.index(target)]
-                drawn = _draw(runs, names, out, args.dpi, lambda s: None if not s.startswith("flock-plot") else
-                              print(s, file=sys.stderr) if finished else None)
+                # Skipped figures are named once, on the last drawing.
+                drawn = _draw(runs, names, out, args.dpi, said=lambda _line: None,
+                              skipped=_stderr if followed.finished else (lambda _line: None))
                 print("flock-plot: %s: generation %d of %d%s, %d figures in %s"
                       % (followed.label, len(followed.generations) - 1, followed.generations_planned,
                          " (finished)" if followed.finished else "", drawn, out), flush=True)

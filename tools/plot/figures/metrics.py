@@ -92,7 +92,10 @@ def fig_metrics(ctx):
 # --- metrics-distributions
 
 def evolved_flights(panel):
-    return [f for r in panel.runs for f in flights_in_order(r) if f.phase == "evolve" and f.ok]
+    """The ok flights of generations 1.. that generations.jsonl records (a
+    generation still being flown is left out, as in every figure)."""
+    return [f for r in panel.runs for f in flights_in_order(r)
+            if f.phase == "evolve" and f.ok and f.generation < len(r.generations)]
 
 
 def distribution_edges(q, values):
