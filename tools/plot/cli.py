@@ -211,6 +211,12 @@ def main(argv=None):
         return EXIT_RUNTIME
 
 
+def _progress(run):
+    if not run.generations:
+        return "no generation yet (pretraining)"
+    return "generation %d of %d" % (len(run.generations) - 1, run.generations_planned)
+
+
 def _follow(args, paths, names, out):
     """Redraws when generations.jsonl grows; ends once summary.json exists."""
     target = args.follow
@@ -238,9 +244,8 @@ def _follow(args, paths, names, out):
                 # Skipped figures are named once, on the last drawing.
                 drawn = _draw(runs, names, out, args.dpi, said=lambda _line: None,
                               skipped=_stderr if followed.finished else (lambda _line: None))
-                print("flock-plot: %s: generation %d of %d%s, %d figures in %s"
-                      % (followed.label, len(followed.generations) - 1, followed.generations_planned,
-                         " (finished)" if followed.finished else "", drawn, out), flush=True)
+                print("flock-plot: %s: %s%s, %d figures in %s" % (followed.label, _progress(followed),
+                      " (finished)" if followed.finished else "", drawn, out), flush=True)
                 last = key
                 if followed.finished:
                     return EXIT_OK
