@@ -117,6 +117,33 @@ class Flight:
                  "alignment", "tracking_error", "crashed_robots", "leader_crashed", "speed", "spacing")
 
 
+def _flight(w, rec, phase, task_id):
+    """A flights.jsonl record of the initial population or of evolution."""
+    f = Flight()
+    f.task_id = task_id
+    f.phase = phase
+    f.generation = w.get(rec, "generation", "int")
+    f.ok = w.get(rec, "status", "str") == "ok"
+    f.F, f.P, f.Y = (_num(w.get(rec, k, "num?")) for k in ("F", "P", "Y"))
+    # Only evolved flights of newer builds carry the pretrained discriminator's verdict.
+    f.P_pretrained = _num(w.get(rec, "P_pretrained", "num?", optional=True))
+    genes = w.get(rec, "genes", "list")
+    if len(genes) != GENE_COUNT or not all(_is_num(x) for x in genes):
+        w.fail("damaged ('genes' should be %d numbers)" % GENE_COUNT)
+    f.genes = tuple(float(x) for x in genes)
+    f.alignment = f.tracking_error = f.speed = f.spacing = math.nan
+    f.crashed_robots, f.leader_crashed = 0, False
+    if f.ok:
+        m = w.get(rec, "metrics", "dict")
+        ex = w.get(rec, "extras", "dict")
+        f.alignment, f.tracking_error = (_num(w.get(m, k, "num?", "metrics")) for k in METRIC_KEYS)
+        f.crashed_robots = w.get(ex, EXTRA_KEYS[0], "int", "extras")
+        f.leader_crashed = w.get(ex, EXTRA_KEYS[1], "bool", "extras")
+        f.speed = _num(w.get(ex, EXTRA_KEYS[2], "num?", "extras"))
+        f.spacing = _num(w.get(ex, EXTRA_KEYS[3], "num?", "extras"))
+    return f
+
+
 class Generation:
     """One line of generations.jsonl, the fields the figures read."""
 
@@ -233,33 +260,7 @@ class Run:
             if phase == "pretrain":
                 self.pretrain_flights += 1
                 continue
-            f = Flight()
-            f.task_id = task_id
-            f.phase = phase
-            f.generation = w.get(rec, "generation", "int")
-            f.ok = w.get(rec, "status", "str") == "ok"
-            f.F = _num(w.get(rec, "F", "num?"))
-            f.P = _num(w.get(rec, "P", "num?"))
-            f.Y = _num(w.get(rec, "Y", "num?"))
-            # Only evolved flights of the newest build carry the pretrained
-            # discriminator's verdict.
-            f.P_pretrained = _num(w.get(rec, "P_pretrained", "num?", optional=True))
-            genes = w.get(rec, "genes", "list")
-            if len(genes) != GENE_COUNT or not all(_is_num(x) for x in genes):
-                w.fail("damaged ('genes' should be %d numbers)" % GENE_COUNT)
-            f.genes = tuple(float(x) for x in genes)
-            if f.ok:
-                m = w.get(rec, "metrics", "dict")
-                ex = w.get(rec, "extras", "dict")
-                f.alignment, f.tracking_error = (_num(w.get(m, k, "num?", "metrics")) for k in METRIC_KEYS)
-                f.crashed_robots = w.get(ex, EXTRA_KEYS[0], "int", "extras")
-                f.leader_crashed = w.get(ex, EXTRA_KEYS[1], "bool", "extras")
-                f.speed = _num(w.get(ex, EXTRA_KEYS[2], "num?", "extras"))
-                f.spacing = _num(w.get(ex, EXTRA_KEYS[3], "num?", "extras"))
-            else:
-                f.alignment = f.tracking_error = f.speed = f.spacing = math.nan
-                f.crashed_robots = 0
-                f.leader_crashed = False
+            f = _flight(w, rec, phase, task_id)
             if task_id in self.flights:
                 w.fail("damaged (task %d recorded twice)" % task_id)
             self.flights[task_id] = f
