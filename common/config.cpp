@@ -1,5 +1,6 @@
 #include "common/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 
@@ -341,6 +343,136 @@ void experiment_rules(const Experiment& e) {
 }
 
 // ---------------------------------------------------------------------------
+// parse_json_strict: nlohmann's SAX parser driving our own DOM builder, which
+// knows the JSON path of every value, refuses a key an object already has, and
+// turns every parser error (a number beyond a double's range included) into a
+// ConfigError with that path and the line and column.
+
+class StrictJsonBuilder {
+ public:
+  StrictJsonBuilder(std::string_view text, std::string root_path) : text_(text), root_path_(std::move(root_path)) {}
+
+  json take() { return std::move(root_); }
+
+  bool null() { return put(nullptr) != nullptr; }
+  bool boolean(bool v) { return put(v) != nullptr; }
+  bool number_integer(json::number_integer_t v) { return put(v) != nullptr; }
+  bool number_unsigned(json::number_unsigned_t v) { return put(v) != nullptr; }
+  bool number_float(json::number_float_t v, const std::string&) { return put(v) != nullptr; }
+  bool string(std::string& v) { return put(std::move(v)) != nullptr; }
+  bool binary(json::binary_t& v) { return put(json::binary(std::move(v))) != nullptr; }
+
+  bool start_object(std::size_t) { return open(json::object()); }
+  bool start_array(std::size_t) { return open(json::array()); }
+  bool end_object() { return close(); }
+  bool end_array() { return close(); }
+
+  bool key(std::string& k) {
+    Frame& f = frames_.back();
+    if (f.value->contains(k)) {
+      f.key = k;
+      f.has_key = true;
+      throw ConfigError("duplicate key " + quote(k) + " at " + path() + " (every key may appear once per object)");
+    }
+    f.key = std::move(k);
+    f.has_key = true;
+    return true;
+  }
+
+  bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& ex) {
+    const std::string where = path();
+    const std::string at = where.empty() ? "" : " at " + where;
+    if (ex.id == 406) {  // out_of_range: a number beyond ±1.8e308
+      const std::size_t start = position >= token.size() ? position - token.size() : 0;
+      throw ConfigError("number " + token + at + " is outside the range of a double (" + line_column(start) + ")");
+    }
+    throw ConfigError("not valid JSON" + at + ": " + ex.what());
+  }
+
+ private:
+  struct Frame {
+    json* value;
+    std::string key;       // objects: the key of the value being read
+    bool has_key = false;  // objects: a key was read and its value not yet
+  };
+
+  // Nesting beyond this is refused: no experiment file needs it, and errors
+  // quote values, which nlohmann prints recursively.
+  static constexpr std::size_t kMaxDepth = 64;
+
+  // Stores `v` where the parser is and returns it.
+  json* put(json v) {
+    if (frames_.empty()) {
+      root_ = std::move(v);
+      return &root_;
+    }
+    Frame& f = frames_.back();
+    if (f.value->is_object()) {
+      json& slot = (*f.value)[f.key];
+      slot = std::move(v);
+      f.has_key = false;
+      return &slot;
+    }
+    f.value->push_back(std::move(v));
+    return &f.value->back();
+  }
+
+  bool open(json container) {
+    if (frames_.size() >= kMaxDepth)
+      throw ConfigError("JSON nested deeper than " + std::to_string(kMaxDepth) + " levels at " + path());
+    json* j = put(std::move(container));
+    frames_.push_back({j, {}, false});
+    return true;
+  }
+
+  bool close() {
+    frames_.pop_back();
+    return true;
+  }
+
+  // The JSON path of the value being read ("flight.robot.mass_kg", "objective.weights[3]").
+  std::string path() const {
+    std::string p = root_path_;
+    for (std::size_t i = 0; i < frames_.size(); ++i) {
+      const Frame& f = frames_[i];
+      const bool innermost = i + 1 == frames_.size();
+      if (f.value->is_object()) {
+        if (innermost && !f.has_key) break;
+        if (!p.empty()) p += '.';
+        p += f.key;
+      } else {
+        const std::size_t n = f.value->size();
+        if (!innermost && n == 0) break;
+        p += '[';
+        p += std::to_string(innermost ? n : n - 1);
+        p += ']';
+      }
+    }
+    return p;
+  }
+
+  // "line L, column C" of byte `offset`, both from 1.
+  std::string line_column(std::size_t offset) const {
+    offset = std::min(offset, text_.size());
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i < offset; ++i) {
+      if (text_[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    return "line " + std::to_string(line) + ", column " + std::to_string(column);
+  }
+
+  std::string_view text_;
+  std::string root_path_;
+  json root_;
+  std::vector<Frame> frames_;
+};
+
+// ---------------------------------------------------------------------------
 // load_experiment: Path keys name files relative to the experiment's folder.
 
 class PathResolver {
@@ -405,18 +537,23 @@ Experiment parse_experiment(const json& j) {
   return e;
 }
 
+json parse_json_strict(std::string_view text, const std::string& path) {
+  StrictJsonBuilder builder(text, path);
+  json::sax_parse(text.begin(), text.end(), &builder);
+  return builder.take();
+}
+
+Experiment parse_experiment_text(std::string_view text) { return parse_experiment(parse_json_strict(text)); }
+
 Experiment load_experiment(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open experiment file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& err) {
-    throw ConfigError(path + ": not valid JSON: " + err.what());
-  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad() || std::filesystem::is_directory(path)) throw ConfigError(path + ": cannot read experiment file");
   Experiment e;
   try {
-    e = parse_experiment(j);
+    e = parse_experiment_text(text.str());
   } catch (const ConfigError& err) {
     throw ConfigError(path + ": " + err.what());
   }

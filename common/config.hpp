@@ -17,6 +17,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -389,9 +390,17 @@ struct Experiment {
 
 // ---------------------------------------------------------------------------
 
+// JSON text as experiment files and flight specs must be: valid JSON, nested
+// at most 64 deep, every number within a double's range, no object with a key
+// twice. Throws ConfigError naming the JSON path of the fault (`path` is the
+// text's own, "" for a whole experiment) and, for a syntax error or a number
+// out of range, its line and column.
+nlohmann::json parse_json_strict(std::string_view text, const std::string& path = "");
 // Parses and validates an experiment. Every key is optional; unknown keys,
 // wrong types and out-of-range values throw ConfigError naming the JSON path.
 Experiment parse_experiment(const nlohmann::json& j);
+// parse_json_strict, then parse_experiment (Path keys are left as written).
+Experiment parse_experiment_text(std::string_view text);
 // Reads `path` (JSON) and parses it; ConfigError names the file on any error.
 Experiment load_experiment(const std::string& path);
 // The resolved experiment, every key present (parse_experiment(to_json(e)) == e).

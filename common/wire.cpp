@@ -31,9 +31,9 @@ FlightSpec from_idl(const idl::FlightSpec& w) {
   FlightSpec spec;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(w.flight_json());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError(std::string("spec.flight_json is not valid JSON: ") + e.what());
+    j = parse_json_strict(w.flight_json(), "spec.flight");
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("spec.flight_json: ") + e.what());
   }
   spec.flight = parse_flight(j, "spec.flight");
   if (!(std::isfinite(w.observation_hz()) && w.observation_hz() > 0))

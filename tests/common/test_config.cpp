@@ -32,6 +32,16 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
+// Parses `text` as an experiment file's text and returns the ConfigError message ("" when it parsed).
+std::string error_text(const std::string& text) {
+  try {
+    privflock::parse_experiment_text(text);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 }  // namespace
 
 // An empty object is a valid experiment with the documented defaults.
@@ -125,6 +135,58 @@ TEST(Config, LoadNamesFile) {
   }
   std::filesystem::remove(path);
   EXPECT_THROW(privflock::load_experiment("/nonexistent/x.json"), ConfigError);
+}
+
+// A number beyond a double's range is a ConfigError naming the file, the key and where it is.
+TEST(Config, NumberOverflowNamesFileKeyAndPosition) {
+  const auto path = std::filesystem::temp_directory_path() / "privflock_overflow_experiment.json";
+  { std::ofstream(path) << "{\"flight\": {\n  \"flocking_s\": 1e309}}"; }
+  try {
+    privflock::load_experiment(path.string());
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(path.string() + ": ", 0), 0u) << m;
+    EXPECT_NE(m.find("number 1e309 at flight.flocking_s is outside the range of a double (line 2, column 17)"),
+              std::string::npos)
+        << m;
+  }
+  std::filesystem::remove(path);
+  EXPECT_NE(error_text(R"({"objective": {"weights": [1, 1, -1e400, 1, 1, 1, 1, 1, 1]}})")
+                .find("number -1e400 at objective.weights[2] is outside"),
+            std::string::npos);
+  EXPECT_NE(error_text("{\"seed\": 1" + std::string(400, '0') + "}").find("at seed is outside"), std::string::npos);
+}
+
+// A key given twice in one object is an error naming the key and its path, at any depth.
+TEST(Config, DuplicateKeysAreErrors) {
+  EXPECT_NE(error_text(R"({"flight": {"robots": 5, "robots": 6}})").find("duplicate key \"robots\" at flight.robots"),
+            std::string::npos);
+  EXPECT_NE(error_text(R"({"seed": 1, "name": "a", "seed": 1})").find("duplicate key \"seed\" at seed"),
+            std::string::npos);
+  EXPECT_NE(error_text(R"({"flight": {"robot": {}}, "flight": {}})").find("duplicate key \"flight\" at flight"),
+            std::string::npos);
+  EXPECT_NE(error_text(R"({"flight": {"robot": {"mass_kg": 1, "radius_m": 0.2, "mass_kg": 2}}})")
+                .find("at flight.robot.mass_kg"),
+            std::string::npos);
+  try {
+    privflock::parse_json_strict(R"([{"a": 1}, {"b": [0, {"c": 1, "c": 2}]}])", "x");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("duplicate key \"c\" at x[1].b[1].c"), std::string::npos) << e.what();
+  }
+  // The same key in sibling objects is not a duplicate.
+  EXPECT_EQ(error_text(R"({"flight": {"robot": {"mass_kg": 1}, "noise": {}}, "ga": {"population": 4}})"), "");
+}
+
+// Syntax errors keep nlohmann's line and column and gain the JSON path; nesting is bounded.
+TEST(Config, SyntaxErrorsAndDepth) {
+  const std::string m = error_text("{\"flight\": {\"robots\": 5,, }}");
+  EXPECT_EQ(m.rfind("not valid JSON at flight: ", 0), 0u) << m;
+  EXPECT_NE(m.find("line 1, column 25"), std::string::npos) << m;
+  EXPECT_NE(error_text(std::string(64, '[') + std::string(64, ']')).find("must be an object"), std::string::npos);
+  EXPECT_NE(error_text(std::string(65, '[') + std::string(65, ']')).find("nested deeper than 64 levels"),
+            std::string::npos);
 }
 
 // Every shipped experiment file parses.

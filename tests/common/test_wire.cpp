@@ -85,6 +85,25 @@ TEST(Wire, BadSpecNamesField) {
   EXPECT_THROW(from_idl(w), ConfigError);
 }
 
+// A worker given a flight JSON with an overflowing number or a duplicate key gets a ConfigError naming the key.
+TEST(Wire, HostileFlightJsonIsConfigError) {
+  idl::FlightSpec w = to_idl(FlightSpec{});
+  auto error_of = [&](const std::string& text) -> std::string {
+    w.flight_json(text);
+    try {
+      from_idl(w);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of(R"({"flocking_s": 1e309})").find("number 1e309 at spec.flight.flocking_s is outside"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"robots": 5, "robots": 5})").find("duplicate key \"robots\" at spec.flight.robots"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"robots": 5})"), "");
+}
+
 // A flight result survives internal -> IDL -> CDR -> IDL -> internal bit for bit.
 TEST(Wire, FlightResultRoundTrip) {
   const FlightResult r = sample_result();
