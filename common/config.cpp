@@ -263,6 +263,10 @@ class RangeChecker {
     } else if constexpr (std::is_same_v<Spec, Count>) {
       static_assert(is_vector<T>::value, "Count is for arrays");
       check_count(p, field.size(), spec);
+      if constexpr (std::is_same_v<T, std::vector<double>>) {
+        for (std::size_t i = 0; i < field.size(); ++i)
+          check(p + "[" + std::to_string(i) + "]", field[i], -spec.limit, spec.limit, false, false);
+      }
     } else if constexpr (std::is_same_v<Spec, NonEmpty>) {
       static_assert(std::is_same_v<T, std::string>, "NonEmpty is for strings");
       if (field.empty()) throw ConfigError(p + " must be a non-empty string");

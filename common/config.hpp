@@ -53,11 +53,14 @@ struct Range {
   static constexpr Range open_hi(Bound lo, Bound hi) { return {lo, hi, false, true}; }
 };
 
-// An array with min..max entries.
+// An array with min..max entries; an array of numbers also holds each entry
+// to [-limit, limit] (each_within), else only to finite values.
 struct Count {
   std::size_t min, max;
+  double limit = std::numeric_limits<double>::infinity();
   static constexpr Count exactly(std::size_t n) { return {n, n}; }
   static constexpr Count at_least(std::size_t n) { return {n, std::numeric_limits<std::size_t>::max()}; }
+  constexpr Count each_within(double bound) const { return {min, max, bound}; }
 };
 
 struct NonEmpty {};  // a string that is not ""
@@ -241,7 +244,8 @@ struct ObjectiveConfig {
 
   template <class Self, class V>
   static void visit(Self& s, V& v) {
-    v("weights", s.weights, Count::exactly(9), "", "b, one weight per metric");
+    // |b_i| <= 1e6 keeps F finite for every flight a simulator can fly (docs/experiment-file.md "objective").
+    v("weights", s.weights, Count::exactly(9).each_within(1e6), "", "b, one weight per metric");
     v("spacing_min_m", s.spacing_min_m, Range::closed(0, 1000), "m", "no spacing penalty strictly inside (min, max)");
     v("spacing_max_m", s.spacing_max_m, Range::closed("spacing_min_m", 1000), "m", "");
     v("speed_target_mps", s.speed_target_mps, Range::open_lo(0, 100), "m/s", "no speed penalty above this");
@@ -251,7 +255,7 @@ struct ObjectiveConfig {
     v("alignment_epsilon", s.alignment_epsilon, Range::open_lo(0, 1), "m/s", "ε in φa's norms");
     v("kappa", s.kappa, Range::closed(-1e9, 1e9), "", "κ: privacy counts only when F < κ");
     v("beta", s.beta, Range::closed(0, 1), "", "β in Υ = β F + (1 - β) P");
-    v("gamma", s.gamma, Range::open_lo(0, 1e6), "", "γ in P = 1 / (CE + γ)");
+    v("gamma", s.gamma, Range::closed(1e-6, 1e6), "", "γ in P = 1 / (CE + γ); P <= 1 / γ");
   }
 };
 

@@ -20,9 +20,11 @@ ScoredFlight score_flight(const FlightResult& r, Adversary& adversary, const Obj
 ScoredFlight score_flocking_only(const FlightResult& r, const ObjectiveConfig& objective) {
   ScoredFlight s;
   if (r.status != FlightStatus::ok) return s;
+  const double f = flocking_loss(r.stats, objective);
+  if (!std::isfinite(f)) return s;
   s.ok = true;
-  s.flocking = flocking_loss(r.stats, objective);
-  s.genetic = s.flocking;
+  s.flocking = f;
+  s.genetic = f;
   s.adversary.privacy_loss = std::nan("");
   return s;
 }

@@ -1,5 +1,6 @@
 // Experiment files: defaults, round trips, and errors that name the JSON path.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -105,6 +106,19 @@ TEST(Config, OutOfRangeNamesRangeAndValue) {
   EXPECT_NE(error_of(R"({"flight":{"settle_s":200}})").find("flight.settle_s"), std::string::npos);
   EXPECT_NE(error_of(R"({"ga":{"selection_param":11}})").find("ga.selection_param"), std::string::npos);
   EXPECT_NE(error_of(R"({"objective":{"weights":[1,2]}})").find("9 entries"), std::string::npos);
+}
+
+// Objective weights are bounded by 1e6 (F stays finite) and γ by [1e-6, 1e6] (P stays finite).
+TEST(Config, ObjectiveBoundsKeepScoresFinite) {
+  EXPECT_NE(error_of(R"({"objective":{"weights":[1e308,1,1,1,1,1,1,1,1]}})")
+                .find("objective.weights[0] must be in [-1000000, 1000000], got 1e+308"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"objective":{"weights":[1,1,1,1,1,1,1,1,-1000001]}})").find("objective.weights[8]"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"objective":{"weights":[1e6,-1e6,0,0,0,0,0,0,0]}})"), "");
+  EXPECT_NE(error_of(R"({"objective":{"gamma":1e-300}})").find("objective.gamma must be in [9.9999999999999995e-07"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"objective":{"gamma":1e-6}})"), "");
 }
 
 // Enumerations list the allowed names.
@@ -232,11 +246,14 @@ struct SchemaKey {
   std::string unit;
   std::optional<Range> range;  // numbers
   std::string text;            // other values: how the docs' range column starts
+  std::optional<Range> each;   // arrays of bounded numbers: the interval after `text`
 };
 
 template <class T>
 std::string value_text(const Count& c) {
-  if (c.min == c.max) return std::to_string(c.min) + (std::is_same_v<T, std::vector<double>> ? " finite numbers" : " entries");
+  if (c.min == c.max && std::is_same_v<T, std::vector<double>>)
+    return std::to_string(c.min) + (std::isfinite(c.limit) ? " numbers in " : " finite numbers");
+  if (c.min == c.max) return std::to_string(c.min) + " entries";
   if (c.min == 1 && c.max == Count::at_least(1).max) return "non-empty";
   return "at least " + std::to_string(c.min) + " entries";
 }
@@ -270,6 +287,9 @@ class SchemaLister {
     k.unit = unit;
     if constexpr (std::is_same_v<Spec, Range>) k.range = spec;
     else k.text = value_text<T>(spec);
+    if constexpr (std::is_same_v<Spec, Count>) {
+      if (std::isfinite(spec.limit)) k.each = Range::closed(-spec.limit, spec.limit);
+    }
     EXPECT_TRUE(out_.emplace(join_key(section_, key), k).second) << "duplicate key " << key;
   }
 
@@ -351,6 +371,11 @@ void check_doc_row(const std::string& path, const SchemaKey& k, const std::strin
   } else {
     const bool starts = range.compare(0, k.text.size(), k.text) == 0;
     const std::string rest = starts ? range.substr(k.text.size()) : "";
+    if (k.each) {
+      EXPECT_TRUE(starts) << "range cell: " << range << ", schema: " << k.text;
+      EXPECT_EQ(range_mismatch(rest, *k.each), "") << "range cell: " << range;
+      return;
+    }
     const bool more_names = rest.rfind(", `", 0) == 0;  // an enum value the schema lacks
     EXPECT_TRUE(starts && !more_names && (rest.empty() || rest[0] == ',' || rest[0] == ';'))
         << "range cell: " << range << ", schema: " << k.text;

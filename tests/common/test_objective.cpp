@@ -42,6 +42,19 @@ TEST(Objective, FlockingLossIsDotProduct) {
   EXPECT_EQ(flocking_loss(m, cfg), std::numeric_limits<double>::infinity());
 }
 
+// At the schema's bounds (|b_i| = 1e6, γ = 1e-6) F, P and Υ stay finite for metrics up to 1e300.
+TEST(Objective, BoundsKeepScoresFinite) {
+  ObjectiveConfig cfg;
+  cfg.weights.assign(kMetricCount, 1e6);
+  cfg.gamma = 1e-6;
+  MetricVector m;
+  m.fill(1e300);
+  const double f = flocking_loss(m, cfg);
+  EXPECT_TRUE(std::isfinite(f));
+  EXPECT_TRUE(std::isfinite(privacy_loss(0.0, cfg)));
+  EXPECT_TRUE(std::isfinite(genetic_loss(-f, privacy_loss(0.0, cfg), cfg)));
+}
+
 // P = 1/(CE + γ); γ bounds P above by 1/γ.
 TEST(Objective, PrivacyLoss) {
   ObjectiveConfig cfg;
