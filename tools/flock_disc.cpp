@@ -15,7 +15,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <limits>
@@ -38,10 +40,41 @@ namespace {
 using nlohmann::json;
 using namespace privflock;
 
-// Shape of a (S × C × N × 3) windows array, validated.
+// Shape of a (S × C × N × 3) windows array, and every value finite, validated.
 void check_windows(const NpyArray<float>& x, const std::string& path) {
   if (x.shape.size() != 4 || x.shape[3] != 3)
     throw FileFormatError(path + ": windows must have shape [S, C, N, 3], got " + shape_string(x.shape));
+  for (std::size_t i = 0; i < x.data.size(); ++i) {
+    if (std::isfinite(x.data[i])) continue;
+    const auto C = static_cast<std::size_t>(x.shape[1]), N = static_cast<std::size_t>(x.shape[2]);
+    throw FileFormatError(path + ": value " + std::to_string(i) + " (window " + std::to_string(i / (C * N * 3)) +
+                          ", sample " + std::to_string(i / (N * 3) % C) + ", robot " + std::to_string(i / 3 % N) +
+                          ", axis " + std::to_string(i % 3) + ") is " + std::to_string(x.data[i]) +
+                          "; windows must be finite");
+  }
+}
+
+// A finite number in [lo, hi], or (lo, hi] when `lo_open` (CLI::Range and
+// CLI::PositiveNumber let NaN and infinity through).
+CLI::Validator finite_in(double lo, double hi, bool lo_open = false) {
+  const std::string interval = std::string(lo_open ? "(" : "[") + json(lo).dump() + ", " + json(hi).dump() + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool parsed = !text.empty() && end == text.c_str() + text.size();
+        if (parsed && std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi) return "";
+        return "value " + text + " is not a finite number in " + interval;
+      },
+      "FLOAT in " + interval);
+}
+
+// `v` as JSON: a number, or null when it is not finite.
+std::string json_number(float v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*g", std::numeric_limits<float>::max_digits10, static_cast<double>(v));
+  return buf;
 }
 
 int cmd_info(const std::string& path) {
@@ -79,13 +112,11 @@ int cmd_predict(const std::string& weights, const std::string& windows) {
   const int S = static_cast<int>(x.shape[0]);
   // Hand-written so every float prints with max_digits10 (9) significant digits.
   std::string out = "{\"windows\": " + std::to_string(S) + ", \"robots\": " + std::to_string(N) + ", \"logits\": [";
-  char buf[32];
   for (int i = 0; i < S; ++i) {
     out += i ? ",\n  [" : "\n  [";
     for (int k = 0; k < N; ++k) {
-      std::snprintf(buf, sizeof buf, "%.*g", std::numeric_limits<float>::max_digits10,
-                    static_cast<double>(z[static_cast<std::size_t>(i) * N + k]));
-      out += (k ? ", " : "") + std::string(buf);
+      if (k) out += ", ";
+      out += json_number(z[static_cast<std::size_t>(i) * N + k]);
     }
     out += "]";
   }
@@ -249,11 +280,12 @@ int main(int argc, char** argv) {
   train->add_option("--labels", ta.labels, "int32 .npy, shape [S], leader ids")->required();
   train->add_option("--epochs", ta.epochs, "Epochs")->required()->check(CLI::Range(0, 1000000));
   train->add_option("--batch", ta.batch, "Batch size")->check(CLI::Range(1, 100000));
-  train->add_option("--lr", ta.lr, "Learning rate")->check(CLI::PositiveNumber);
-  train->add_option("--momentum", ta.momentum, "SGD momentum")->check(CLI::Range(0.0, 0.999999));
-  train->add_option("--weight-decay", ta.weight_decay, "Weight decay")->check(CLI::Range(0.0, 1.0));
-  train->add_option("--grad-clip", ta.grad_clip, "Global gradient-norm clip")->check(CLI::PositiveNumber);
-  train->add_option("--dropout", ta.dropout, "Dropout probability")->check(CLI::Range(0.0, 0.999999));
+  // The ranges of the experiment file's discriminator section (docs/experiment-file.md).
+  train->add_option("--lr", ta.lr, "Learning rate")->check(finite_in(0.0, 10.0, true));
+  train->add_option("--momentum", ta.momentum, "SGD momentum")->check(finite_in(0.0, 0.999999));
+  train->add_option("--weight-decay", ta.weight_decay, "Weight decay")->check(finite_in(0.0, 1.0));
+  train->add_option("--grad-clip", ta.grad_clip, "Global gradient-norm clip")->check(finite_in(0.0, 1e6, true));
+  train->add_option("--dropout", ta.dropout, "Dropout probability")->check(finite_in(0.0, 0.999999));
   train->add_option("--seed", ta.seed, "Seed for initialisation, shuffling and dropout");
   train->add_flag("--no-shuffle", ta.no_shuffle, "Keep the windows in file order");
   train->add_flag("--no-dropout", ta.no_dropout, "Disable dropout");

@@ -59,6 +59,12 @@ std::vector<nn::Param<float>*> Discriminator::param_list() {
   return {a.begin(), a.end()};
 }
 
+void Discriminator::diverged(const std::string& what) const {
+  throw TrainingDiverged("discriminator training diverged: " + what + " (learning rate " +
+                         std::to_string(options_.sgd.learning_rate) +
+                         "; a lower learning rate or gradient clip, or finite windows, avoid this)");
+}
+
 int Discriminator::check_windows(std::span<const float> windows, std::size_t labels) const {
   const std::size_t per = static_cast<std::size_t>(net_.shape().input_size());
   if (windows.size() % per != 0)
@@ -100,12 +106,18 @@ EpochStats Discriminator::train_epoch(std::span<const float> windows, std::span<
     }
     const float* z = net_.forward(x, b, nn::Mode::train, options_.dropout ? &rng_ : nullptr);
     const auto r = nn::softmax_cross_entropy(z, y, classes, b, dz);
+    if (!std::isfinite(r.mean_loss)) diverged("the loss of batch " + std::to_string(st.batches + 1) + " is " +
+                                              std::to_string(r.mean_loss));
     net_.backward(dz);
     sgd_.step();
     loss_sum += r.mean_loss * b;
     correct += r.correct;
     ++st.batches;
   }
+  for (const auto* p : net_.parameters())
+    for (std::size_t i = 0; i < p->value.size(); ++i)
+      if (!std::isfinite(p->value[i]))
+        diverged("after the epoch " + p->name + "[" + std::to_string(i) + "] is " + std::to_string(p->value[i]));
   st.windows = count;
   st.mean_loss = loss_sum / count;
   st.accuracy = static_cast<double>(correct) / count;

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <span>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "common/config.hpp"
@@ -14,6 +16,14 @@
 #include "coordinator/adversary/windows.hpp"
 
 namespace privflock {
+
+// Thrown by Discriminator::train_epoch when training diverges: a batch's loss,
+// or a parameter after the epoch, is not finite (a learning rate far too high,
+// or non-finite windows). The network's values are unusable then.
+class TrainingDiverged : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct TrainerOptions {
   nn::SgdOptions sgd;       // lr, momentum, weight decay, clip
@@ -67,7 +77,9 @@ class Discriminator {
 
   // One epoch of SGD over all windows ((count × C × N × 3) and (count)
   // labels in [0, N)). Throws std::invalid_argument on a size mismatch or no
-  // windows. Allocation-free once a full batch has been seen.
+  // windows, TrainingDiverged when a batch's loss or a parameter after the
+  // epoch is not finite (a batch with a non-finite loss is not applied).
+  // Allocation-free once a full batch has been seen.
   EpochStats train_epoch(std::span<const float> windows, std::span<const std::int32_t> labels);
 
   // Eval-mode logits of every window: out = (count × N), window-major.
@@ -87,6 +99,7 @@ class Discriminator {
 
  private:
   int check_windows(std::span<const float> windows, std::size_t labels) const;
+  [[noreturn]] void diverged(const std::string& what) const;
   std::vector<nn::Param<float>*> param_list();
 
   nn::DiscriminatorNet<float> net_;

@@ -1,6 +1,7 @@
 #include "coordinator/adversary/weights_file.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 namespace privflock {
@@ -35,6 +36,18 @@ const Tensor& require(const TensorFile& f, const std::string& name, DType dtype,
     throw FileFormatError(source + ": tensor '" + name + "' has shape " + shape_string(t->shape) +
                           " in the file but the network expects " + shape_string(shape));
   return *t;
+}
+
+// Every value of float tensor `t` is finite (and, for `non_negative`, >= 0);
+// else FileFormatError naming the tensor and the first bad index.
+void check_values(const Tensor& t, const std::string& source, bool non_negative = false) {
+  const std::vector<float> v = t.to_f32();
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i]) || (non_negative && v[i] < 0))
+      throw FileFormatError(source + ": tensor '" + t.name + "' holds " + std::to_string(v[i]) + " at index " +
+                            std::to_string(i) + (non_negative ? "; its values must be finite and >= 0" :
+                                                                "; its values must be finite"));
+  }
 }
 
 void copy_into(const Tensor& t, std::vector<float>& dst) {
@@ -112,6 +125,9 @@ void decode_weights_into(nn::DiscriminatorNet<float>& net, std::string_view byte
     if (!expected.count(t.name)) throw FileFormatError(source + ": unexpected tensor '" + t.name + "'");
   if (f.tensors.size() != expected.size())
     throw FileFormatError(source + ": duplicate tensors (" + std::to_string(f.tensors.size()) + " records)");
+  for (const Tensor* t : found) check_values(*t, source);
+  check_values(rm, source);
+  check_values(rv, source, true);
   auto params = net.parameters();
   for (std::size_t i = 0; i < params.size(); ++i) copy_into(*found[i], params[i]->value);
   copy_into(rm, net.batchnorm().running_mean());
@@ -166,7 +182,11 @@ void decode_optimizer_state(nn::Sgd<float>& sgd, const nn::DiscriminatorNet<floa
     throw FileFormatError(source + ": " + std::to_string(f.tensors.size()) + " momentum tensors, expected " +
                           std::to_string(params.size()));
   std::vector<std::vector<float>> bufs;
-  for (const auto* p : params) bufs.push_back(require(f, "momentum." + p->name, DType::f32, p->shape, source).to_f32());
+  for (const auto* p : params) {
+    const Tensor& t = require(f, "momentum." + p->name, DType::f32, p->shape, source);
+    check_values(t, source);
+    bufs.push_back(t.to_f32());
+  }
   try {
     sgd.set_state(std::move(bufs), f.header[4]);
   } catch (const std::invalid_argument& e) {

@@ -12,12 +12,14 @@
 //     fc1.weight [H, Ch·N·3]        fc1.bias [H]
 //     fc2.weight [N, H]             fc2.bias [N]
 //   Readers look tensors up by name; extra tensors are an error, so are
-//   missing ones, wrong dtypes and wrong shapes.
+//   missing ones, wrong dtypes and wrong shapes, and so is a float that is not
+//   finite (or a negative bn.running_var).
 //
 // Optimiser state, version 1
 //   magic   "PFLKSGD\0"
 //   header  [robots N, samples C, channels Ch, hidden H, steps]
-//   tensors "momentum.<param>" float32, one per trainable parameter, its shape.
+//   tensors "momentum.<param>" float32, one per trainable parameter, its shape,
+//   every value finite.
 #pragma once
 
 #include <string>

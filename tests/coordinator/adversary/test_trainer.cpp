@@ -96,5 +96,40 @@ TEST(DiscriminatorTrainingTest, RejectsMismatchedInputs) {
   EXPECT_THROW(d.train_epoch(x, y), std::invalid_argument);
 }
 
+// A non-finite window makes its batch's loss non-finite: training stops with TrainingDiverged before that
+// batch changes the network.
+TEST(DiscriminatorTrainingTest, NonFiniteLossStopsTraining) {
+  TrainerOptions opt;
+  opt.shuffle = false;
+  Discriminator d(small_shape(), opt, 1);
+  Rng data(61);
+  std::vector<float> x;
+  std::vector<std::int32_t> y;
+  test::synthetic_windows(10, 4, 3, data, x, y);
+  x[7] = std::nanf("");
+  const auto before = d.network().parameters()[4]->value;
+  try {
+    d.train_epoch(x, y);
+    FAIL() << "no TrainingDiverged";
+  } catch (const TrainingDiverged& e) {
+    EXPECT_NE(std::string(e.what()).find("the loss of batch 1 is nan"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(d.network().parameters()[4]->value, before);
+}
+
+// A learning rate that blows the weights up stops training within a few epochs instead of going on with NaN.
+TEST(DiscriminatorTrainingTest, DivergingLearningRateStopsTraining) {
+  TrainerOptions opt;
+  opt.sgd.learning_rate = 1e30;
+  opt.sgd.grad_clip = 1e30;
+  Discriminator d(small_shape(), opt, 1);
+  Rng data(62);
+  std::vector<float> x;
+  std::vector<std::int32_t> y;
+  test::synthetic_windows(200, 4, 3, data, x, y);
+  EXPECT_THROW(
+      for (int e = 0; e < 5; ++e) d.train_epoch(x, y), TrainingDiverged);
+}
+
 }  // namespace
 }  // namespace privflock

@@ -1,7 +1,9 @@
 // The weights and optimiser-state files: round trips and clear errors for bad files.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <functional>
 
 #include "coordinator/adversary/trainer.hpp"
 #include "coordinator/adversary/weights_file.hpp"
@@ -91,6 +93,46 @@ TEST(WeightsFileTest, TensorShapeMismatchNamesBothShapes) {
   const auto msg = error_of([&] { decode_weights(encode_tensor_file(f), "w.bin"); });
   EXPECT_NE(msg.find("'fc2.bias' has shape [3, 3] in the file but the network expects [9]"), std::string::npos)
       << msg;
+}
+
+// A weights file with a non-finite parameter or BN statistic, or a negative running variance, is refused
+// naming the tensor and index, and the target network keeps its values.
+TEST(WeightsFileTest, NonFiniteValuesAreRefusedNamingTensor) {
+  const auto good = trained_net();
+  auto refused = [&](const std::function<void(nn::DiscriminatorNet<float>&)>& damage) {
+    nn::DiscriminatorNet<float> bad = decode_weights(encode_weights(good), "copy");
+    damage(bad);
+    nn::DiscriminatorNet<float> target = decode_weights(encode_weights(good), "copy");
+    const std::string msg = error_of([&] { decode_weights_into(target, encode_weights(bad), "w.bin"); });
+    EXPECT_EQ(encode_weights(target), encode_weights(good)) << msg;
+    EXPECT_NE(error_of([&] { decode_weights(encode_weights(bad), "w.bin"); }), "(no FileFormatError)");
+    return msg;
+  };
+  EXPECT_NE(refused([](auto& n) { n.parameters()[4]->value[5] = std::nanf(""); })
+                .find("w.bin: tensor 'fc1.weight' holds nan at index 5"),
+            std::string::npos);
+  EXPECT_NE(refused([](auto& n) { n.parameters()[7]->value[8] = -INFINITY; }).find("'fc2.bias' holds -inf at index 8"),
+            std::string::npos);
+  EXPECT_NE(refused([](auto& n) { n.batchnorm().running_mean()[2] = INFINITY; }).find("'bn.running_mean'"),
+            std::string::npos);
+  EXPECT_NE(refused([](auto& n) { n.batchnorm().running_var()[1] = -1.0f; })
+                .find("'bn.running_var' holds -1.000000 at index 1; its values must be finite and >= 0"),
+            std::string::npos);
+}
+
+// Optimiser state with a non-finite momentum value is refused naming the tensor.
+TEST(OptimizerStateTest, NonFiniteMomentumIsRefused) {
+  Discriminator a(nn::DiscriminatorShape{}, TrainerOptions{}, 2);
+  const std::string good = encode_optimizer_state(a.optimizer(), a.network());
+  TensorFile f = decode_tensor_file(good, {'P', 'F', 'L', 'K', 'S', 'G', 'D', '\0'}, "m");
+  Tensor& t = f.tensors.at(3);
+  std::vector<float> v = t.to_f32();
+  v.at(0) = std::nanf("");
+  t = Tensor::from_f32(t.name, t.shape, v.data());
+  const std::string msg =
+      error_of([&] { decode_optimizer_state(a.optimizer(), a.network(), encode_tensor_file(f), "m.bin"); });
+  EXPECT_NE(msg.find("m.bin: tensor 'momentum.bn.bias' holds nan at index 0"), std::string::npos) << msg;
+  EXPECT_NO_THROW(decode_optimizer_state(a.optimizer(), a.network(), good, "m.bin"));
 }
 
 // Optimiser state: momentum buffers and step count round-trip; training continues identically.
