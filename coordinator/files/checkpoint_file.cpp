@@ -53,7 +53,7 @@ CheckpointFile decode_checkpoint(const std::string& b, const std::string& what) 
   CheckpointFile c;
   try {
     c.state = nlohmann::json::parse(r.sized("state document"));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // a syntax error, or a number beyond a double's range
     throw std::runtime_error("checkpoint " + what + ": bad state document: " + e.what());
   }
   const std::uint64_t n = r.u64("blob count");
