@@ -124,8 +124,15 @@ NpyArray<V> decode(std::string_view bytes, const std::string& source, const char
                           "; convert with .astype(np." + type_name + "))");
   NpyArray<V> a;
   a.shape = parse_shape(shape_text, source);
+  // At most 2^40 values; checked before each product, which must not wrap.
+  constexpr std::uint64_t kMaxValues = std::uint64_t{1} << 40;
   std::uint64_t n = 1;
-  for (auto d : a.shape) n *= static_cast<std::uint64_t>(d);
+  for (auto d : a.shape) {
+    const auto ud = static_cast<std::uint64_t>(d);
+    if (ud != 0 && n > kMaxValues / ud)
+      throw FileFormatError(source + ": .npy shape " + shape_string(a.shape) + " holds too many values");
+    n *= ud;
+  }
   const std::size_t payload = r.left();
   if (payload != n * sizeof(V))
     throw FileFormatError(source + ": .npy payload is " + std::to_string(payload) + " bytes but shape " +

@@ -170,15 +170,18 @@ TensorFile decode_tensor_file(std::string_view bytes, const std::array<char, 8>&
     t.dtype = static_cast<DType>(dt);
     const auto rank = r.u8("rank");
     if (rank > 8) throw FileFormatError(source + ": corrupt: tensor '" + t.name + "' has rank " + std::to_string(rank));
+    // At most 2^40 elements; checked before each product, which must not wrap.
+    constexpr std::uint64_t kMaxElements = std::uint64_t{1} << 40;
     std::uint64_t elements = 1;
     for (int k = 0; k < rank; ++k) {
       const auto d = r.i64("dimension");
-      if (d < 0 || d > (std::int64_t{1} << 40))
+      if (d < 0 || d > static_cast<std::int64_t>(kMaxElements))
         throw FileFormatError(source + ": corrupt: tensor '" + t.name + "' has dimension " + std::to_string(d));
       t.shape.push_back(d);
-      elements *= static_cast<std::uint64_t>(d);
-      if (elements > (std::uint64_t{1} << 40))
+      const auto ud = static_cast<std::uint64_t>(d);
+      if (ud != 0 && elements > kMaxElements / ud)
         throw FileFormatError(source + ": corrupt: tensor '" + t.name + "' is too large");
+      elements *= ud;
     }
     const auto size = r.u64("payload size");
     if (size != elements * dtype_size(t.dtype))

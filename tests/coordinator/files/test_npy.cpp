@@ -64,5 +64,18 @@ TEST(NpyTest, RejectsUnsupportedFiles) {
   EXPECT_EQ(decode_npy_f32(ok, "a.npy").data.size(), 6u);
 }
 
+// A shape whose value count overflows 64 bits (wrapping to the payload's size, here 0) is refused, never
+// read as an array whose shape claims more values than it holds (found by fuzzing).
+TEST(NpyTest, RejectsShapesThatOverflow) {
+  const auto wraps = npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': (4294967296, 4294967296), }", 0);
+  EXPECT_NE(error_of([&] { decode_npy_f32(wraps, "a.npy"); })
+                .find("a.npy: .npy shape [4294967296, 4294967296] holds too many values"),
+            std::string::npos);
+  const auto big = npy_with_header("{'descr': '<i4', 'fortran_order': False, 'shape': (1048576, 1048577), }", 0);
+  EXPECT_NE(error_of([&] { decode_npy_i32(big, "y.npy"); }).find("holds too many values"), std::string::npos);
+  const auto empty = npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': (0, 4294967296), }", 0);
+  EXPECT_EQ(decode_npy_f32(empty, "a.npy").data.size(), 0u);
+}
+
 }  // namespace
 }  // namespace privflock
