@@ -1,6 +1,7 @@
 #include "common/wire.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +16,13 @@ constexpr double FlightStats::* kStatFields[] = {
     &FlightStats::min_separation_m, &FlightStats::connected_fraction,
 };
 static_assert(std::size(kStatFields) + 1 == kWireStatsCount, "stats = doubles + collisions");
+
+// The collision count the last stat carries, or -1 when it is not a whole
+// number in [0, INT_MAX] (result_problem refuses such a result).
+int collision_count(double v) {
+  if (!(v >= 0 && v <= std::numeric_limits<int>::max()) || v != std::floor(v)) return -1;
+  return static_cast<int>(v);
+}
 
 }  // namespace
 
@@ -71,7 +79,7 @@ FlightResult from_idl(const idl::FlightResult& w) {
   r.leader_id = w.leader_id();
   const auto& s = w.stats();
   for (std::size_t i = 0; i < std::size(kStatFields) && i < s.size(); ++i) r.stats.*kStatFields[i] = s[i];
-  if (s.size() == kWireStatsCount) r.stats.collisions = static_cast<int>(s.back());
+  if (s.size() == kWireStatsCount) r.stats.collisions = collision_count(s.back());
   r.robots = static_cast<int>(w.robots());
   r.observation_samples = static_cast<int>(w.observation_samples());
   r.observations = w.observations();
@@ -85,6 +93,9 @@ std::string result_problem(const idl::FlightResult& w, int expected_robots, int 
     return "stats has " + std::to_string(w.stats().size()) + " values, expected " + std::to_string(kWireStatsCount);
   for (std::size_t i = 0; i < w.stats().size(); ++i)
     if (!std::isfinite(w.stats()[i])) return "stats[" + std::to_string(i) + "] is not finite";
+  if (collision_count(w.stats().back()) < 0)
+    return "stats[" + std::to_string(kWireStatsCount - 1) + "] (collisions) is not a count, got " +
+           std::to_string(w.stats().back());
   if (static_cast<int>(w.robots()) != expected_robots)
     return "robots is " + std::to_string(w.robots()) + ", expected " + std::to_string(expected_robots);
   if (expected_samples >= 0 && static_cast<int>(w.observation_samples()) != expected_samples)

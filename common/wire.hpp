@@ -19,13 +19,15 @@ FlightSpec from_idl(const idl::FlightSpec& wire);
 
 // Identity fields (run id, task id, attempt, worker id) are the caller's to set.
 idl::FlightResult to_idl(const FlightResult& result);
-// Converts without judging the content; see result_problem() for validation.
+// Converts without judging the content (a collision count that is not one
+// becomes -1); see result_problem() for validation.
 FlightResult from_idl(const idl::FlightResult& wire);
 
 // Why a received result cannot be used, or "" when it can: wrong stats count,
-// non-finite statistics on an ok result, robots / sample count / observation
-// size not what the spec implies (expected_samples < 0 skips that check),
-// non-finite observations, a leader id out of range.
+// non-finite statistics or a collision count that is not a whole number in
+// [0, INT_MAX] on an ok result, robots / sample count / observation size not
+// what the spec implies (expected_samples < 0 skips that check), non-finite
+// observations, a leader id out of range.
 std::string result_problem(const idl::FlightResult& wire, int expected_robots, int expected_samples);
 
 }  // namespace privflock

@@ -104,6 +104,25 @@ TEST(Wire, HostileFlightJsonIsConfigError) {
   EXPECT_EQ(error_of(R"({"robots": 5})"), "");
 }
 
+// A collision count that is not a whole number in [0, INT_MAX] (fuzzing found 1e294) is refused by
+// result_problem and converted by from_idl without undefined behaviour.
+TEST(Wire, CollisionCountMustBeACount) {
+  for (double bad : {1.27734e+294, -1.0, 2.5, 2147483648.0}) {
+    idl::FlightResult w = to_idl(sample_result());
+    auto stats = w.stats();
+    stats.back() = bad;
+    w.stats(stats);
+    EXPECT_NE(result_problem(w, 9, 3).find("(collisions) is not a count"), std::string::npos) << bad;
+    EXPECT_EQ(from_idl(w).stats.collisions, -1) << bad;
+  }
+  idl::FlightResult w = to_idl(sample_result());
+  auto stats = w.stats();
+  stats.back() = 2147483647.0;
+  w.stats(stats);
+  EXPECT_EQ(result_problem(w, 9, 3), "");
+  EXPECT_EQ(from_idl(w).stats.collisions, 2147483647);
+}
+
 // A flight result survives internal -> IDL -> CDR -> IDL -> internal bit for bit.
 TEST(Wire, FlightResultRoundTrip) {
   const FlightResult r = sample_result();
