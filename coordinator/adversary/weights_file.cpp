@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 #include <set>
 
 namespace privflock {
@@ -55,6 +57,16 @@ void copy_into(const Tensor& t, std::vector<float>& dst) {
   std::copy(v.begin(), v.end(), dst.begin());
 }
 
+// The float tensors of a weights file with header [N, C, Ch, H] (the layout in
+// weights_file.hpp), in 64-bit arithmetic: known before any network exists.
+std::vector<std::pair<std::string, std::vector<std::int64_t>>> file_layout(const std::vector<std::int64_t>& h) {
+  const std::int64_t n = h[0], c = h[1], ch = h[2], hidden = h[3];
+  return {{"conv.weight", {ch, c, 3, 3}}, {"conv.bias", {ch}},         {"bn.weight", {ch}},
+          {"bn.bias", {ch}},              {"bn.running_mean", {ch}},   {"bn.running_var", {ch}},
+          {"fc1.weight", {hidden, ch * n * 3}}, {"fc1.bias", {hidden}}, {"fc2.weight", {n, hidden}},
+          {"fc2.bias", {n}}};
+}
+
 std::vector<std::int64_t> bn_shape(const nn::DiscriminatorNet<float>& net) {
   return {net.shape().channels};
 }
@@ -95,6 +107,10 @@ nn::DiscriminatorShape weights_shape(const TensorFile& f, const std::string& sou
   for (auto v : f.header)
     if (v < 1 || v > (1 << 20))
       throw FileFormatError(source + ": corrupt header value " + std::to_string(v));
+  // The network counts a window's values (C·N·3) and fc1's inputs (Ch·N·3) in int.
+  constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
+  if (f.header[1] * f.header[0] * 3 > kIntMax || f.header[2] * f.header[0] * 3 > kIntMax)
+    throw FileFormatError(source + ": corrupt header " + shape_string(f.header) + " (a network too large to hold)");
   nn::DiscriminatorShape s;
   s.robots = static_cast<int>(f.header[0]);
   s.samples = static_cast<int>(f.header[1]);
@@ -137,7 +153,11 @@ void decode_weights_into(nn::DiscriminatorNet<float>& net, std::string_view byte
 
 nn::DiscriminatorNet<float> decode_weights(std::string_view bytes, const std::string& source, double dropout) {
   const TensorFile f = decode_tensor_file(bytes, kWeightsMagic, source);
-  nn::DiscriminatorNet<float> net(weights_shape(f, source, dropout));
+  const nn::DiscriminatorShape shape = weights_shape(f, source, dropout);
+  // The file must hold the tensors its header promises before a network of
+  // that shape is made, so a hostile header cannot make one larger than the file.
+  for (const auto& [name, dims] : file_layout(f.header)) require(f, name, DType::f32, dims, source);
+  nn::DiscriminatorNet<float> net(shape);
   decode_weights_into(net, bytes, source);
   return net;
 }

@@ -120,6 +120,24 @@ TEST(WeightsFileTest, NonFiniteValuesAreRefusedNamingTensor) {
             std::string::npos);
 }
 
+// A header promising a network larger than the file holds is refused before any network is made
+// (fuzzing found int overflow and huge allocations from such headers).
+TEST(WeightsFileTest, HeaderLargerThanFileIsRefused) {
+  auto header_only = [](std::vector<std::int64_t> header) {
+    TensorFile f;
+    f.magic = {'P', 'F', 'L', 'K', 'D', 'I', 'S', 'C'};
+    f.header = std::move(header);
+    return encode_tensor_file(f);
+  };
+  EXPECT_NE(error_of([&] { decode_weights(header_only({1 << 20, 1 << 20, 1 << 20, 1 << 20}), "w.bin"); })
+                .find("w.bin: corrupt header [1048576, 1048576, 1048576, 1048576] (a network too large to hold)"),
+            std::string::npos);
+  // 65536 × 3,000,000 fc1 weights would be 786 GB: the missing tensor is named instead.
+  EXPECT_NE(error_of([&] { decode_weights(header_only({1000, 1000, 1000, 65536}), "w.bin"); })
+                .find("w.bin: missing tensor 'conv.weight'"),
+            std::string::npos);
+}
+
 // Optimiser state with a non-finite momentum value is refused naming the tensor.
 TEST(OptimizerStateTest, NonFiniteMomentumIsRefused) {
   Discriminator a(nn::DiscriminatorShape{}, TrainerOptions{}, 2);
