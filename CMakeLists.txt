@@ -66,6 +66,18 @@ elseif(NOT privflock_arch STREQUAL "baseline")
   message(FATAL_ERROR "PRIVFLOCK_ARCH must be auto, baseline or x86-64-v3, got ${PRIVFLOCK_ARCH}")
 endif()
 
+# Sanitizers: -DPRIVFLOCK_SANITIZE=address,undefined (any -fsanitize= list the
+# compiler takes) instruments every target, compile and link, with frame
+# pointers for readable reports; a finding stops the program (no recovery).
+# `make test-sanitize` builds build-sanitize so; `make fuzz` uses it with
+# fuzzer-no-link for the libFuzzer build (tests/fuzz/CMakeLists.txt).
+set(PRIVFLOCK_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list, e.g. address,undefined (empty: none)")
+if(PRIVFLOCK_SANITIZE)
+  add_compile_options(-fsanitize=${PRIVFLOCK_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PRIVFLOCK_SANITIZE} -fno-sanitize-recover=all)
+  message(STATUS "privflock: sanitizers ${PRIVFLOCK_SANITIZE}")
+endif()
+
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
