@@ -3,11 +3,16 @@
 #   make test    install dependencies, build, run every test (private network namespace)
 #   make bench   build and run the benchmarks
 #   make test-multihost   the multi-host test (namespace hosts on a private bridge)
+#   make fuzz    libFuzzer (clang-14, ASan + UBSan) on every parser, FUZZ_SECONDS each (build-fuzz)
+#   make test-sanitize    the unit tests and fuzz replays built with ASan + UBSan (build-sanitize)
 BUILD ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 30
+SANITIZE_BUILD ?= build-sanitize
 
-.PHONY: all deps configure build test test-multihost demo bench clean
+.PHONY: all deps configure build test test-multihost demo bench clean fuzz test-sanitize
 
 all: build
 
@@ -32,6 +37,27 @@ demo: build
 
 bench: build
 	tests/netns-run.sh tests/bench/run-all.sh $(BUILD)
+
+# A separate clang build: only the fuzz targets, instrumented for libFuzzer,
+# ASan and UBSan; each runs FUZZ_SECONDS over its corpus (tests/fuzz/run-fuzzers.sh).
+# (clang leaves C++14 sized deallocation off unless asked; nn/nn_types.hpp uses it.)
+fuzz: deps
+	CC=clang-14 CXX=clang++-14 cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS=-fsized-deallocation -DPRIVFLOCK_SANITIZE=fuzzer-no-link,address,undefined \
+	  -DPRIVFLOCK_FUZZ_ENGINE=libfuzzer -DPRIVFLOCK_BUILD_BENCH=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz-targets
+	tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
+# The gtest suites (ctest names "Suite.Test") and the fuzz replays, built with
+# ASan and UBSan (g++); leaks inside Fast DDS are suppressed (tests/sanitizer-suppressions.txt).
+test-sanitize: deps
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPRIVFLOCK_SANITIZE=address,undefined \
+	  -DPRIVFLOCK_BUILD_BENCH=OFF
+	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1 \
+	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizer-suppressions.txt:print_suppressions=0 \
+	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  tests/netns-run.sh ctest --test-dir $(SANITIZE_BUILD) --output-on-failure -j $(JOBS) --timeout 1200 -R '\.|^fuzz_replay_'
 
 clean:
 	rm -rf $(BUILD)

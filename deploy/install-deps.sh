@@ -17,6 +17,8 @@ packages=(
   libbullet-dev libeigen3-dev libspdlog-dev nlohmann-json3-dev libcli11-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev
+  # make fuzz: clang with libFuzzer and the sanitizer runtimes
+  clang-14 libclang-rt-14-dev
   # network namespaces for DDS tests, terminal tests
   iproute2 util-linux tmux procps jq
   # weights importer, PyTorch comparison test, plots (Debian's python3)
