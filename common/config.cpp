@@ -304,6 +304,24 @@ void check_ranges(const S& s, const std::string& path) {
   S::visit(s, checker);
 }
 
+// Checks `value` against the numeric Range of one key of a section (the
+// key's own value is not used; bounds naming a sibling are not supported).
+struct RangeOfKey {
+  const char* key;
+  double value;
+  const std::string& path;
+  template <class T, class Spec>
+  void operator()(const char* k, const T&, const Spec& spec, const char*, const char*) const {
+    if constexpr (std::is_same_v<Spec, Range>) {
+      if (std::strcmp(k, key) != 0) return;
+      if (spec.lo.sibling || spec.hi.sibling) throw std::logic_error("RangeOfKey: sibling bounds");
+      check(path, value, spec.lo.value, spec.hi.value, spec.lo_open, spec.hi_open);
+    }
+  }
+  template <class S>
+  void operator()(const char*, const S&, const char*) const {}
+};
+
 // ---------------------------------------------------------------------------
 // Cross-field rules: everything a single key's range cannot say. validate()
 // runs them after every key's range has passed.
@@ -519,6 +537,12 @@ void validate(const Experiment& e) {
   flight_rules(e.flight, "flight");
   ga_rules(e.ga);
   experiment_rules(e);
+}
+
+void check_observation_rate(double hz, const std::string& path) {
+  RangeOfKey checker{"rate_hz", hz, path};
+  const DiscriminatorConfig schema;
+  DiscriminatorConfig::visit(schema, checker);
 }
 
 FlightConfig parse_flight(const json& j, const std::string& path) {

@@ -313,7 +313,8 @@ struct DiscriminatorConfig {
   template <class Self, class V>
   static void visit(Self& s, V& v) {
     v("window_s", s.window_s, Range::closed(0.5, 600), "s", "W");
-    v("rate_hz", s.rate_hz, Range::open_lo(0, 100), "Hz", "f_D; a window holds C = W f_D + 1 samples");
+    // >= 0.01 Hz: a flight's observation stride, physics_hz / f_D steps, stays small.
+    v("rate_hz", s.rate_hz, Range::closed(0.01, 100), "Hz", "f_D; a window holds C = W f_D + 1 samples");
     v("conv_channels", s.conv_channels, Range::closed(1, 1024), "", "");
     v("hidden", s.hidden, Range::closed(1, 65536), "", "");
     v("dropout", s.dropout, Range::open_hi(0, 1), "", "");
@@ -420,5 +421,8 @@ GaConfig ga_config_from_json(const nlohmann::json& j, const std::string& path);
 void validate(const Experiment& e);
 void validate(const FlightConfig& f, const std::string& path = "flight");
 void validate(const GaConfig& g);
+// Throws ConfigError naming `path` unless `hz` is in discriminator.rate_hz's
+// range (a flight spec's observation rate is that key's value).
+void check_observation_rate(double hz, const std::string& path);
 
 }  // namespace privflock

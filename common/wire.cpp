@@ -44,8 +44,7 @@ FlightSpec from_idl(const idl::FlightSpec& w) {
     throw ConfigError(std::string("spec.flight_json: ") + e.what());
   }
   spec.flight = parse_flight(j, "spec.flight");
-  if (!(std::isfinite(w.observation_hz()) && w.observation_hz() > 0))
-    throw ConfigError("spec.observation_hz must be a positive number, got " + std::to_string(w.observation_hz()));
+  check_observation_rate(w.observation_hz(), "spec.observation_hz");
   spec.observation_hz = w.observation_hz();
   spec.seed = w.seed();
   // The hand-tuned controller's radii lie outside the GA's bounds, so bounds are

@@ -121,6 +121,14 @@ TEST(Config, ObjectiveBoundsKeepScoresFinite) {
   EXPECT_EQ(error_of(R"({"objective":{"gamma":1e-6}})"), "");
 }
 
+// discriminator.rate_hz is at least 0.01 Hz: 1e-30 Hz passed every rule (any huge ratio is "whole") and
+// overflowed the simulator's observation stride.
+TEST(Config, ObservationRateIsBoundedBelow) {
+  EXPECT_NE(error_of(R"({"discriminator":{"rate_hz":1e-30}})").find("discriminator.rate_hz must be in [0.01, 100]"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"discriminator":{"rate_hz":0.2}})"), "");
+}
+
 // Enumerations list the allowed names.
 TEST(Config, BadEnumListsChoices) {
   const std::string m = error_of(R"({"ga":{"crossover":"double"}})");

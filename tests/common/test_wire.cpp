@@ -104,6 +104,24 @@ TEST(Wire, HostileFlightJsonIsConfigError) {
   EXPECT_EQ(error_of(R"({"robots": 5})"), "");
 }
 
+// A spec's observation rate must be in discriminator.rate_hz's range: 6e-35 Hz (found by fuzzing) made the
+// worker's observation stride overflow a long.
+TEST(Wire, ObservationRateInSchemaRange) {
+  idl::FlightSpec w = to_idl(FlightSpec{});
+  for (double bad : {6.23e-35, 0.0, -2.0, 1000.0, std::nan("")}) {
+    w.observation_hz(bad);
+    try {
+      from_idl(w);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("spec.observation_hz must be in [0.01, 100]"), std::string::npos)
+          << e.what();
+    }
+  }
+  w.observation_hz(0.01);
+  EXPECT_EQ(from_idl(w).observation_hz, 0.01);
+}
+
 // A collision count that is not a whole number in [0, INT_MAX] (fuzzing found 1e294) is refused by
 // result_problem and converted by from_idl without undefined behaviour.
 TEST(Wire, CollisionCountMustBeACount) {
