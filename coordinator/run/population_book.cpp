@@ -1,7 +1,9 @@
 #include "coordinator/run/population_book.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "common/json_codec.hpp"
@@ -10,6 +12,27 @@
 namespace privflock {
 
 using json = nlohmann::json;
+
+namespace {
+
+// `j` as a T: a JSON integer within T's range. (get<T>() casts a JSON float,
+// which is undefined behaviour out of T's range, and wraps other integers.)
+template <class T>
+T integer_from(const json& j, const std::string& what) {
+  if (j.is_number_unsigned()) {
+    const std::uint64_t v = j.get<std::uint64_t>();
+    if (v <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())) return static_cast<T>(v);
+  } else if (j.is_number_integer()) {
+    const std::int64_t v = j.get<std::int64_t>();
+    if (v >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+        (v < 0 || static_cast<std::uint64_t>(v) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())))
+      return static_cast<T>(v);
+  }
+  throw CodecError(what + " must be an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                   std::to_string(std::numeric_limits<T>::max()) + "], got " + j.dump());
+}
+
+}  // namespace
 
 json FlightRef::record() const {
   return {{"task_id", task_id}, {"generation", generation},      {"index", index},
@@ -25,10 +48,10 @@ json FlightRef::checkpoint_json() const {
 FlightRef FlightRef::from_checkpoint(const json& j, const std::string& what) {
   try {
     FlightRef r;
-    r.task_id = j.at("task_id").get<std::uint64_t>();
-    r.generation = j.at("generation").get<int>();
-    r.index = j.at("index").get<int>();
-    r.seed = j.at("seed").get<std::uint64_t>();
+    r.task_id = integer_from<std::uint64_t>(j.at("task_id"), what + ".task_id");
+    r.generation = integer_from<int>(j.at("generation"), what + ".generation");
+    r.index = integer_from<int>(j.at("index"), what + ".index");
+    r.seed = integer_from<std::uint64_t>(j.at("seed"), what + ".seed");
     r.genes = j.at("genes").get<std::vector<double>>();
     r.flocking = exact_real_from(j.at("F"), what + ".F");
     r.privacy = exact_real_from(j.at("P"), what + ".P");
@@ -120,12 +143,15 @@ void PopulationBook::restore(const json& j, const std::string& observations) {
   champion_genetic_.reset();
   try {
     for (const json& r : j.at("population"))
-      refs_[r.at("id").get<std::uint64_t>()] = FlightRef::from_checkpoint(r.at("flight"), "checkpoint population entry");
+      refs_[integer_from<std::uint64_t>(r.at("id"), "checkpoint population entry id")] =
+          FlightRef::from_checkpoint(r.at("flight"), "checkpoint population entry");
     if (!j.at("champion_min_F").is_null())
       champion_flocking_ = FlightRef::from_checkpoint(j.at("champion_min_F"), "checkpoint champion_min_F");
     if (!j.at("champion_min_Y").is_null())
       champion_genetic_ = FlightRef::from_checkpoint(j.at("champion_min_Y"), "checkpoint champion_min_Y");
   } catch (const json::exception& e) {
+    throw std::runtime_error(std::string("checkpoint population is malformed: ") + e.what());
+  } catch (const CodecError& e) {
     throw std::runtime_error(std::string("checkpoint population is malformed: ") + e.what());
   }
   observations_.clear();

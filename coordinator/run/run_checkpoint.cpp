@@ -1,5 +1,7 @@
 #include "coordinator/run/run_checkpoint.hpp"
 
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include "common/json_codec.hpp"
@@ -11,6 +13,23 @@ using json = nlohmann::json;
 namespace {
 
 constexpr int kCheckpointVersion = 2;
+
+// `j` as a T: a JSON integer within T's range. (get<T>() casts a JSON float,
+// which is undefined behaviour out of T's range, and wraps other integers.)
+template <class T>
+T integer_from(const json& j, const std::string& what) {
+  if (j.is_number_unsigned()) {
+    const std::uint64_t v = j.get<std::uint64_t>();
+    if (v <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())) return static_cast<T>(v);
+  } else if (j.is_number_integer()) {
+    const std::int64_t v = j.get<std::int64_t>();
+    if (v >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+        (v < 0 || static_cast<std::uint64_t>(v) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())))
+      return static_cast<T>(v);
+  }
+  throw CodecError(what + " must be an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                   std::to_string(std::numeric_limits<T>::max()) + "], got " + j.dump());
+}
 
 json exact_reals(const std::vector<double>& v) {
   json a = json::array();
@@ -34,8 +53,8 @@ EpochStats epoch_from(const json& j) {
   EpochStats e;
   e.mean_loss = exact_real_from(j.at("mean_loss"), "last_epoch.mean_loss");
   e.accuracy = exact_real_from(j.at("accuracy"), "last_epoch.accuracy");
-  e.windows = j.at("windows").get<int>();
-  e.batches = j.at("batches").get<int>();
+  e.windows = integer_from<int>(j.at("windows"), "last_epoch.windows");
+  e.batches = integer_from<int>(j.at("batches"), "last_epoch.batches");
   return e;
 }
 
@@ -43,7 +62,7 @@ json mark_json(const AppendLog::Mark& m) { return {{"size", m.size}, {"digest", 
 
 AppendLog::Mark mark_from(const json& j, const std::string& what) {
   AppendLog::Mark m;
-  m.size = j.at("size").get<std::int64_t>();
+  m.size = integer_from<std::int64_t>(j.at("size"), what + ".size");
   m.digest = hex64_from(j.at("digest"), what + ".digest");
   if (m.size < 0) throw CodecError(what + ".size must be >= 0");
   return m;
@@ -57,9 +76,9 @@ const std::string& blob(const CheckpointFile& c, const char* name) {
 
 void restore_state(const json& j, RunState& s) {
   s.phase = run_phase_from(j.at("phase").get<std::string>());
-  s.next_task_id = j.at("next_task_id").get<std::uint64_t>();
-  s.flights_done = j.at("flights_done").get<std::uint64_t>();
-  s.flights_failed = j.at("flights_failed").get<std::uint64_t>();
+  s.next_task_id = integer_from<std::uint64_t>(j.at("next_task_id"), "next_task_id");
+  s.flights_done = integer_from<std::uint64_t>(j.at("flights_done"), "flights_done");
+  s.flights_failed = integer_from<std::uint64_t>(j.at("flights_failed"), "flights_failed");
   s.pretrain_report = j.at("pretrain");
   s.best_flocking_history = exact_reals_from(j.at("best_flocking_history"), "best_flocking_history");
   s.best_genetic_history = exact_reals_from(j.at("best_genetic_history"), "best_genetic_history");
@@ -74,14 +93,20 @@ std::string experiment_hash(const Experiment& e) { return fnv1a_hex(to_json(e).d
 
 void check_checkpoint_identity(const CheckpointFile& c, const Experiment& e) {
   const json& j = c.state;
-  const int version = j.is_object() ? j.value("version", 0) : 0;
-  if (version != kCheckpointVersion)
-    throw std::runtime_error("checkpoint version " + std::to_string(version) + " is not supported (this build reads " +
-                             std::to_string(kCheckpointVersion) + "); finish that run with the build that started it");
+  // Read without get<>(): a value of another type must not throw a JSON exception, nor a float be cast.
+  const auto v = j.find("version");
+  if (v == j.end() || !v->is_number_integer() || *v != kCheckpointVersion)
+    throw std::runtime_error("checkpoint version " + (v == j.end() ? std::string("0") : v->dump()) +
+                             " is not supported (this build reads " + std::to_string(kCheckpointVersion) +
+                             "); finish that run with the build that started it");
+  auto text = [&j](const char* key, const char* otherwise) {
+    const auto it = j.find(key);
+    return it != j.end() && it->is_string() ? it->get<std::string>() : std::string(otherwise);
+  };
   const std::string want = experiment_hash(e);
-  const std::string have = j.value("experiment_hash", std::string());
+  const std::string have = text("experiment_hash", "");
   if (want != have) {
-    throw std::runtime_error("the checkpoint was written by experiment \"" + j.value("experiment_name", std::string("?")) +
+    throw std::runtime_error("the checkpoint was written by experiment \"" + text("experiment_name", "?") +
                              "\" (hash " + have + "), but this experiment file resolves to \"" + e.name + "\" (hash " +
                              want + "); resume with the same experiment file, or start a new run");
   }
