@@ -49,9 +49,11 @@ fuzz: deps
 	tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
 # The gtest suites (ctest names "Suite.Test") and the fuzz replays, built with
-# ASan and UBSan (g++); leaks inside Fast DDS are suppressed (tests/sanitizer-suppressions.txt).
+# ASan and UBSan (g++; its -fsanitize=undefined leaves out float-cast-overflow,
+# so it is asked for); leaks inside Fast DDS are suppressed (tests/sanitizer-suppressions.txt).
 test-sanitize: deps
-	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPRIVFLOCK_SANITIZE=address,undefined \
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DPRIVFLOCK_SANITIZE=address,undefined,float-cast-overflow \
 	  -DPRIVFLOCK_BUILD_BENCH=OFF
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1 \
