@@ -43,6 +43,10 @@ json stats_json(const FlightStats& s) {
           {"tracking_error_mean_m", s.tracking_error_mean_m},
           {"tracking_error_var", s.tracking_error_var},
           {"collisions", s.collisions},
+          {"contact_steps", s.contact_steps},
+          {"crashed_robots", s.crashed_robots},
+          {"first_crash_s", s.first_crash_s < 0 ? json(nullptr) : json(s.first_crash_s)},
+          {"leader_crashed", s.leader_crashed},
           {"min_separation_m", s.min_separation_m},
           {"connected_fraction", s.connected_fraction}};
 }
@@ -58,6 +62,7 @@ struct SimOptions {
   std::optional<int> robots;
   std::optional<double> leader_x;
   std::optional<double> leader_y;
+  std::optional<int> leader_id;
 };
 
 // Parses the command line; nullopt to go on, else the exit code (0 after --help, 2 after an error).
@@ -72,8 +77,8 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions& o) {
       ->check(CLI::ExistingFile);
   auto* genes_opt = app.add_option(
       "--genes", o.genes_text,
-      "Controller to fly: a JSON array of the 16 genes in schema order (spread, leader_x, "
-      "leader_y, omega, leader sep/ali/coh weights, leader sep cut-off, leader ali/coh radii, "
+      "Controller to fly: a JSON array of the 16 genes in schema order (spread, leader_y, "
+      "leader_x, omega, leader sep/ali/coh weights, leader sep cut-off, leader ali/coh radii, "
       "follower sep/ali/coh weights, follower sep cut-off, follower ali/coh radii); checked "
       "against the GA's bounds unless --unbounded");
   auto* hand_opt = app.add_flag("--hand-tuned", o.hand_tuned, "Fly the paper's hand-tuned controller (the default)");
@@ -86,14 +91,17 @@ std::optional<int> parse_options(int argc, char** argv, SimOptions& o) {
                  "experiment's seed");
   app.add_option("--csv", o.csv_path,
                  "Write the full-rate trajectory (flight.sample_hz, whole flight) to this CSV file: "
-                 "t,robot,x,y,z,vx,vy,vz,is_leader,tracking_error");
+                 "t,robot,x,y,z,vx,vy,vz,is_leader,crashed,tracking_error");
   app.add_option("--robots", o.robots, "Number of robots N; overrides flight.robots")->check(CLI::Range(2, 1000));
   app.add_option("--leader-x", o.leader_x,
-                 "Leader's position in the formation, i_l^x in [-1, 1] (default 0); overrides the gene")
+                 "Leader's place along the direction of travel (x) in the formation, i_l^x in [-1, 1] (default 0); overrides gene 2")
       ->check(CLI::Range(-1.0, 1.0));
   app.add_option("--leader-y", o.leader_y,
-                 "Leader's position in the formation, i_l^y in [-1, 1] (default 0); overrides the gene")
+                 "Leader's place across the direction of travel (y) in the formation, i_l^y in [-1, 1] (default 0); overrides gene 1")
       ->check(CLI::Range(-1.0, 1.0));
+  app.add_option("--leader-id", o.leader_id,
+                 "The leader's robot index, in [0, N) (as pretraining draws it); overrides the genes' leader place")
+      ->check(CLI::NonNegativeNumber);
   if (const int code = parse_command_line(app, argc, argv); code >= 0) return code;
   return std::nullopt;
 }
@@ -140,6 +148,12 @@ FlightSpec make_spec(const SimOptions& o, Experiment& experiment) {
   }
   if (o.leader_x) spec.genes.leader_x = *o.leader_x;
   if (o.leader_y) spec.genes.leader_y = *o.leader_y;
+  if (o.leader_id) {
+    if (*o.leader_id >= spec.flight.robots)
+      throw ConfigError("--leader-id must be in [0, " + std::to_string(spec.flight.robots - 1) + "], got " +
+                        std::to_string(*o.leader_id));
+    spec.leader_id = *o.leader_id;
+  }
   spec.observation_hz = experiment.discriminator.rate_hz;
   spec.seed = o.seed_text.empty() ? experiment.seed : parse_seed(o.seed_text);
   return spec;

@@ -14,6 +14,7 @@
 #include "common/config.hpp"
 #include "common/flight.hpp"
 #include "coordinator/adversary/trainer.hpp"  // FlightScore, EpochStats
+#include "coordinator/adversary/windows.hpp"
 
 namespace privflock {
 
@@ -30,6 +31,9 @@ class Adversary {
   void load_weights(const std::string& path);
   // The weights file bytes (coordinator/adversary/weights_file.hpp format).
   std::string weights_bytes() const;
+  // Replaces the weights with weights-file bytes (as weights_bytes() gives);
+  // throws as load_weights, naming `source`.
+  void set_weights(const std::string& bytes, const std::string& source);
 
   // Windows of one flight (non-overlapping, centred), labelled with its leader.
   int window_count(const FlightResult& r) const;
@@ -38,17 +42,27 @@ class Adversary {
   // follows `objective` (γ).
   FlightScore judge(const FlightResult& r, const ObjectiveConfig& objective);
 
-  // Trains `epochs` epochs on the given flights' windows (pretraining).
-  // Returns the last epoch's report; `on_epoch(epoch, report)` after each.
-  EpochStats train_on(const std::vector<const FlightResult*>& flights, int epochs,
+  // Every disjoint window of the given flights, in their order.
+  WindowSet windows_of(const std::vector<const FlightResult*>& flights) const;
+
+  // Pretraining: pc.epochs epochs on `train`, the learning rate following
+  // pc.schedule (cosine: annealed per epoch from discriminator.learning_rate
+  // to pc.min_learning_rate, as PyTorch's CosineAnnealingLR with T_max =
+  // epochs); `on_epoch(epoch, stats)` after each (1-based). Then the
+  // optimiser starts afresh: momentum zero, the constant
+  // discriminator.learning_rate. Returns the last epoch's statistics.
+  EpochStats pretrain(const WindowSet& train, const PretrainConfig& pc,
                       const std::function<void(int, const EpochStats&)>& on_epoch = {});
-  // Accuracy of the current network on the given flights' windows.
-  double accuracy_on(const std::vector<const FlightResult*>& flights);
+  // Accuracy of the current network on `windows` (evaluation mode); NaN for none.
+  double accuracy_on(const WindowSet& windows);
 
   // The online training set: adds a flight's windows (the oldest flight drops
   // out beyond discriminator.train_flights).
   void archive_flight(const FlightResult& r);
   int archived_flights() const;
+  // The archive's windows per leader label: N counts (entry i = robot i),
+  // adding up to the windows train_generation() trains on.
+  std::vector<int> archive_labels() const;
   // One or more epochs (discriminator.epochs_per_generation) on the archive.
   EpochStats train_generation();
 

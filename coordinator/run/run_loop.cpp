@@ -59,7 +59,8 @@ struct RunLoop::State {
         evaluator(ev),
         display(disp),
         ga(e.ga, gene_bounds(false), gene_bounds(true), derive_seed(e.seed, {seed_tag::ga})),
-        adversary(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})) {}
+        adversary(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})),
+        pretrained(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})) {}
 
   const Experiment exp;
   RunDirectory& dir;
@@ -71,6 +72,7 @@ struct RunLoop::State {
   RunState state;
   GeneticAlgorithm ga;
   Adversary adversary;
+  Adversary pretrained;  // frozen after pretraining: the paper's second P
   PopulationBook book;
 
   // Not checkpointed.
@@ -99,6 +101,7 @@ struct RunLoop::State {
     p.best_flocking = champion_f ? champion_f->flocking : std::nan("");
     p.best_genetic = champion_y ? champion_y->genetic : std::nan("");
     p.accuracy = epoch.windows ? epoch.accuracy : std::nan("");
+    p.held_out_accuracy = state.last_held_out.accuracy();
     const double elapsed = state.run_wall_s + seconds_since(started);
     st.flights_per_s = elapsed > 0 ? static_cast<double>(state.flights_done) / elapsed : 0;
     if (state.flights_done > 0 && flights_total() >= state.flights_done)
@@ -129,7 +132,7 @@ struct RunLoop::State {
 
   void checkpoint() {
     dir.write_bytes("discriminator.bin", adversary.weights_bytes());
-    const std::string bytes = encode_run_checkpoint(exp, {state, ga, book, adversary},
+    const std::string bytes = encode_run_checkpoint(exp, {state, ga, book, adversary, pretrained},
                                                     state.run_wall_s + seconds_since(started), dir.offsets());
     write_file_atomic(dir.checkpoint_path(), bytes);
   }
@@ -152,55 +155,121 @@ struct RunLoop::State {
     }
     const auto t0 = Clock::now();
     const std::vector<EvalTask> tasks = pretrain_tasks(exp, state.next_task_id);
-    display.milestone("pretraining: " + std::to_string(pc.flights) + " hand-tuned flights on " + evaluator.describe());
+    display.milestone("pretraining: " + std::to_string(pc.flights) + " flights on " + evaluator.describe());
     const auto outcomes = evaluate(tasks, RunPhase::pretrain, 0);
     const double flights_s = seconds_since(t0);
 
     const PretrainSplit split = pretrain_split(exp, tasks.size());
-    std::vector<const FlightResult*> train, test;
-    int failed = 0;
-    for (std::size_t k = 0; k < split.order.size(); ++k) {
-      const FlightResult& r = outcomes[split.order[k]].result;
-      if (r.status != FlightStatus::ok) {
-        ++failed;
-        continue;
-      }
-      (k < split.test_count ? test : train).push_back(&r);
-    }
+    const PretrainData data = pretrain_data(outcomes, split);
     for (std::size_t i = 0; i < tasks.size(); ++i)
       dir.append_flight(pretrain_flight_record(tasks[i], outcomes[i], score_flocking_only(outcomes[i].result, exp.objective),
                                                split.held_out[i], exp.objective));
 
     const auto t1 = Clock::now();
-    json history = pretrain_epochs(train, test);
-    const double held_out = test.empty() ? std::nan("") : adversary.accuracy_on(test);
+    const WindowSet held_out_windows = adversary.windows_of(data.test);
+    json history = pretrain_epochs(data.train, held_out_windows);
+    const double held_out = adversary.accuracy_on(held_out_windows);
+    const json held_out_by = held_out_breakdown(tasks, outcomes, data.test_ids);
     state.pretrain_report = {{"flights", pc.flights},
-                             {"failed_flights", failed},
-                             {"train_flights", train.size()},
-                             {"test_flights", test.size()},
+                             {"failed_flights", data.failed},
+                             {"crashed_flights_left_out", data.crashed},
+                             {"train_flights", data.train_flights},
+                             {"test_flights", data.test.size()},
+                             {"train_windows", data.train.count()},
+                             {"test_windows", held_out_windows.count()},
                              {"epochs", pc.epochs},
                              {"train_loss", number_or_null(state.last_epoch.mean_loss)},
                              {"train_accuracy", number_or_null(state.last_epoch.accuracy)},
                              {"test_accuracy", number_or_null(held_out)},
+                             {"test_accuracy_by", held_out_by},
+                             {"chance", 1.0 / exp.flight.robots},
                              {"history", history}};
     dir.write_json("pretrain.json", state.pretrain_report);
     dir.append_timing({{"phase", "pretrain"}, {"flights_s", flights_s}, {"training_s", seconds_since(t1)}});
   }
 
+  // Pretraining's data: the training windows, the held-out flights, and the
+  // flights left out.
+  struct PretrainData {
+    WindowSet train;
+    std::vector<const FlightResult*> test;
+    std::vector<std::size_t> test_ids;  // task positions of `test`
+    int failed = 0, crashed = 0, train_flights = 0;
+  };
+
+  PretrainData pretrain_data(const std::vector<EvalOutcome>& outcomes, const PretrainSplit& split) const {
+    PretrainData d;
+    for (std::size_t k = 0; k < split.order.size(); ++k) {
+      const std::size_t i = split.order[k];
+      const FlightResult& r = outcomes[i].result;
+      if (r.status != FlightStatus::ok) {
+        ++d.failed;
+        continue;
+      }
+      // A crashed flight is no flocking to learn from, and its leader is
+      // often the one robot still flying: it would teach and flatter the
+      // network with a cue that is not motion.
+      if (r.stats.crashed_robots > 0) {
+        ++d.crashed;
+        continue;
+      }
+      if (k < split.test_count) {
+        d.test.push_back(&r);
+        d.test_ids.push_back(i);
+      } else {
+        append_windows(d.train, training_windows(r, i));
+        ++d.train_flights;
+      }
+    }
+    return d;
+  }
+
+  // Held-out accuracy on subsets of the held-out flights: each trajectory
+  // class, and the flights that flock well (F <= κ) or not, with their
+  // flight and window counts.
+  json held_out_breakdown(const std::vector<EvalTask>& tasks, const std::vector<EvalOutcome>& outcomes,
+                          const std::vector<std::size_t>& test_ids) {
+    json by = json::object();
+    auto add = [&](const std::string& name, auto&& keep) {
+      std::vector<const FlightResult*> subset;
+      for (const std::size_t i : test_ids)
+        if (keep(tasks[i], outcomes[i].result)) subset.push_back(&outcomes[i].result);
+      const WindowSet w = adversary.windows_of(subset);
+      by[name] = {{"accuracy", number_or_null(adversary.accuracy_on(w))},
+                  {"flights", subset.size()},
+                  {"windows", w.count()}};
+    };
+    for (const TrajectoryKind kind : exp.pretrain.trajectories)
+      add(to_string(kind), [&](const EvalTask& t, const FlightResult&) { return t.spec.flight.trajectory == kind; });
+    auto flocks = [&](const FlightResult& r) { return flocking_loss(r.stats, exp.objective) <= exp.objective.kappa; };
+    add("F_at_most_kappa", [&](const EvalTask&, const FlightResult& r) { return flocks(r); });
+    add("F_above_kappa", [&](const EvalTask&, const FlightResult& r) { return !flocks(r); });
+    return by;
+  }
+
+  // Pretraining flight i's training windows: pretrain.windows_per_flight at
+  // random starts (seeded per flight), or every disjoint window for 0.
+  WindowSet training_windows(const FlightResult& r, std::size_t i) const {
+    const int per_flight = exp.pretrain.windows_per_flight;
+    if (per_flight == 0) return adversary.windows_of({&r});
+    Rng rng(derive_seed(exp.seed, {seed_tag::pretrain_windows, static_cast<std::uint64_t>(i)}));
+    return sample_windows(r, exp.discriminator.samples_per_window(), per_flight, rng);
+  }
+
   // Pretraining's epochs on `train`, reporting held-out accuracy on `test`
   // about 15 times; returns that history.
-  json pretrain_epochs(const std::vector<const FlightResult*>& train, const std::vector<const FlightResult*>& test) {
+  json pretrain_epochs(const WindowSet& train, const WindowSet& test) {
     const int epochs = exp.pretrain.epochs;
     json history = json::array();
     const int every = std::max(1, epochs / 15);
-    state.last_epoch = adversary.train_on(train, epochs, [&](int epoch, const EpochStats& r) {
+    state.last_epoch = adversary.pretrain(train, exp.pretrain, [&](int epoch, const EpochStats& r) {
       if (epoch % every != 0 && epoch != epochs) return;
-      const double held = test.empty() ? std::nan("") : adversary.accuracy_on(test);
+      const double held = adversary.accuracy_on(test);
       history.push_back({{"epoch", epoch}, {"loss", r.mean_loss}, {"train_accuracy", r.accuracy},
                          {"test_accuracy", number_or_null(held)}});
       display.milestone("pretraining epoch " + std::to_string(epoch) + "/" + std::to_string(epochs) + ": loss " +
                         std::to_string(r.mean_loss) + ", train accuracy " + std::to_string(r.accuracy) +
-                        (test.empty() ? "" : ", held-out accuracy " + std::to_string(held)));
+                        (test.count() == 0 ? "" : ", held-out accuracy " + std::to_string(held)));
     });
     return history;
   }
@@ -222,7 +291,7 @@ struct RunLoop::State {
     std::vector<double> genetic;
     std::vector<FlightRef> refs;
     for (std::size_t i = 0; i < tasks.size(); ++i) {
-      scores.push_back(score_flight(outcomes[i].result, adversary, exp.objective));
+      scores.push_back(score_flight(outcomes[i].result, adversary, pretrained, exp.objective));
       genetic.push_back(scores.back().genetic);
       dir.append_flight(flight_record(tasks[i], outcomes[i], phase, scores.back(), exp.objective));
       refs.push_back(flight_ref(tasks[i], g, xs[i], scores.back()));
@@ -261,6 +330,9 @@ struct RunLoop::State {
     const auto& champion_f = book.champion_flocking();
     state.best_flocking_history.push_back(champion_f ? champion_f->flocking : std::nan(""));
     state.best_genetic_history.push_back(ga.best_score());
+    state.last_held_out = held_out_tally(scores);
+    if (g >= 1) state.held_out_evolved += state.last_held_out;
+    const std::vector<int> archive_labels = adversary.archive_labels();
     GenerationRecord r;
     r.generation = g;
     r.offspring_ids = offspring_ids;
@@ -273,6 +345,8 @@ struct RunLoop::State {
     r.book = &book;
     r.epoch = state.last_epoch;
     r.archived_flights = adversary.archived_flights();
+    r.held_out = state.last_held_out;
+    r.archive_labels = archive_labels;
     r.flights_done = state.flights_done;
     r.flights_failed = state.flights_failed;
     dir.append_generation(generation_record(r));
@@ -282,9 +356,11 @@ struct RunLoop::State {
     const FlightRef& best = book.at(ga.ids()[ga.best_index()]);
     const auto& champion_f = book.champion_flocking();
     char buf[256];
-    std::snprintf(buf, sizeof buf, "generation %d/%d: best Y %.4f (F %.4f, P %.4f), champion F %.4f, disc acc %.1f%%",
+    std::snprintf(buf, sizeof buf,
+                  "generation %d/%d: best Y %.4f (F %.4f, P %.4f), champion F %.4f, disc held-out %.1f%% (train %.1f%%)",
                   g, exp.ga.generations, ga.best_score(), best.flocking, best.privacy,
-                  champion_f ? champion_f->flocking : std::nan(""), 100.0 * state.last_epoch.accuracy);
+                  champion_f ? champion_f->flocking : std::nan(""), 100.0 * state.last_held_out.accuracy(),
+                  100.0 * state.last_epoch.accuracy);
     display.milestone(buf);
   }
 
@@ -323,8 +399,8 @@ struct RunLoop::State {
         {"champion_min_F", resimulate(book.champion_flocking(), "min_F")},
         {"champion_min_Y", resimulate(book.champion_genetic(), "min_Y")},
         {"best", {{"genes", ga.best()}, {"Y", number_or_null(ga.best_score())}}},
-        {"discriminator",
-         {{"loss", number_or_null(state.last_epoch.mean_loss)}, {"accuracy", number_or_null(state.last_epoch.accuracy)}}}};
+        {"discriminator", discriminator_summary(state.last_epoch, state.last_held_out, state.held_out_evolved,
+                                                exp.flight.robots)}};
     dir.write_json("summary.json", summary);
     state.phase = RunPhase::finished;
     checkpoint();
@@ -346,7 +422,7 @@ void RunLoop::add_status_listener(StatusListener l) { s_->listeners.push_back(st
 
 void RunLoop::restore(const CheckpointFile& c) {
   State& s = *s_;
-  restore_run_checkpoint(c, s.exp, s.state, s.ga, s.book, s.adversary);
+  restore_run_checkpoint(c, s.exp, s.state, s.ga, s.book, s.adversary, s.pretrained);
 }
 
 nlohmann::json RunLoop::run() {
@@ -354,6 +430,9 @@ nlohmann::json RunLoop::run() {
   s.started = Clock::now();
   if (s.state.phase == RunPhase::pretrain) {
     s.pretrain();
+    const std::string pretrained = s.adversary.weights_bytes();
+    s.pretrained.set_weights(pretrained, "pretrained");
+    s.dir.write_bytes("pretrained.bin", pretrained);
     s.state.phase = RunPhase::initial;
     s.checkpoint();
   }

@@ -39,6 +39,10 @@ FlightResult sample_result() {
   r.stats.collisions = 2;
   r.stats.min_separation_m = 0.61;
   r.stats.connected_fraction = 0.95;
+  r.stats.contact_steps = 17;
+  r.stats.crashed_robots = 3;
+  r.stats.first_crash_s = 42.125;
+  r.stats.leader_crashed = true;
   r.wall_time_s = 0.07;
   return r;
 }
@@ -54,6 +58,7 @@ TEST(Wire, FlightSpecRoundTrip) {
   spec.genes = hand_tuned_genes(0.3, -0.7);
   spec.seed = 0xFFFFFFFFFFFFFFFFull;
   spec.observation_hz = 2.0;
+  spec.leader_id = 11;
   idl::FlightTask task;
   task.run_id("r");
   task.task_id(7);
@@ -65,6 +70,7 @@ TEST(Wire, FlightSpecRoundTrip) {
   EXPECT_EQ(out.flight.robot.drag_per_s, spec.flight.robot.drag_per_s);
   EXPECT_EQ(to_vector(out.genes), to_vector(spec.genes));
   EXPECT_EQ(out.seed, spec.seed);
+  EXPECT_EQ(out.leader_id, 11);
 }
 
 // A spec with a bad flight section or gene count is rejected naming the field.
@@ -82,6 +88,9 @@ TEST(Wire, BadSpecNamesField) {
   EXPECT_THROW(from_idl(w), ConfigError);
   w = to_idl(FlightSpec{});
   w.flight_json("{not json");
+  EXPECT_THROW(from_idl(w), ConfigError);
+  w = to_idl(FlightSpec{});
+  w.leader_id(9);  // N = 9 robots: 0..8
   EXPECT_THROW(from_idl(w), ConfigError);
 }
 
@@ -122,23 +131,31 @@ TEST(Wire, ObservationRateInSchemaRange) {
   EXPECT_EQ(from_idl(w).observation_hz, 0.01);
 }
 
-// A collision count that is not a whole number in [0, INT_MAX] (fuzzing found 1e294) is refused by
-// result_problem and converted by from_idl without undefined behaviour.
-TEST(Wire, CollisionCountMustBeACount) {
-  for (double bad : {1.27734e+294, -1.0, 2.5, 2147483648.0}) {
-    idl::FlightResult w = to_idl(sample_result());
-    auto stats = w.stats();
-    stats.back() = bad;
-    w.stats(stats);
-    EXPECT_NE(result_problem(w, 9, 3).find("(collisions) is not a count"), std::string::npos) << bad;
-    EXPECT_EQ(from_idl(w).stats.collisions, -1) << bad;
+// The counts (collisions, contact steps, crashed robots) must be whole numbers in [0, INT_MAX]
+// (fuzzing found 1e294) and leader-crashed 0 or 1: result_problem refuses others and from_idl
+// converts them without undefined behaviour.
+TEST(Wire, CountsMustBeCounts) {
+  const std::size_t first_count = kWireStatsCount - 4;  // collisions; then contact steps, crashed robots
+  for (std::size_t i = first_count; i + 1 < kWireStatsCount; ++i) {
+    for (double bad : {1.27734e+294, -1.0, 2.5, 2147483648.0}) {
+      idl::FlightResult w = to_idl(sample_result());
+      auto stats = w.stats();
+      stats[i] = bad;
+      w.stats(stats);
+      EXPECT_NE(result_problem(w, 9, 3).find("(a count) is not a whole number"), std::string::npos) << i << " " << bad;
+      const FlightStats got = from_idl(w).stats;
+      EXPECT_EQ(i == first_count ? got.collisions : i == first_count + 1 ? got.contact_steps : got.crashed_robots, -1);
+    }
   }
   idl::FlightResult w = to_idl(sample_result());
   auto stats = w.stats();
-  stats.back() = 2147483647.0;
+  stats[first_count] = 2147483647.0;
   w.stats(stats);
   EXPECT_EQ(result_problem(w, 9, 3), "");
   EXPECT_EQ(from_idl(w).stats.collisions, 2147483647);
+  stats.back() = 0.5;
+  w.stats(stats);
+  EXPECT_NE(result_problem(w, 9, 3).find("(leader crashed) is neither 0 nor 1"), std::string::npos);
 }
 
 // A flight result survives internal -> IDL -> CDR -> IDL -> internal bit for bit.
@@ -155,6 +172,10 @@ TEST(Wire, FlightResultRoundTrip) {
   EXPECT_EQ(out.stats.alignment_mean, r.stats.alignment_mean);
   EXPECT_EQ(out.stats.collisions, 2);
   EXPECT_EQ(out.stats.connected_fraction, 0.95);
+  EXPECT_EQ(out.stats.contact_steps, 17);
+  EXPECT_EQ(out.stats.crashed_robots, 3);
+  EXPECT_EQ(out.stats.first_crash_s, 42.125);
+  EXPECT_TRUE(out.stats.leader_crashed);
   ASSERT_EQ(out.observations.size(), r.observations.size());
   EXPECT_EQ(0, std::memcmp(out.observations.data(), r.observations.data(), r.observations.size() * sizeof(float)));
   EXPECT_EQ(result_problem(back, 9, 3), "");

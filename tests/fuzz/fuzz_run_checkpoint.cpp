@@ -30,11 +30,13 @@ std::vector<double> bounds(bool upper) {
 struct Parts {
   explicit Parts(const Experiment& e)
       : ga(e.ga, bounds(false), bounds(true), derive_seed(e.seed, {seed_tag::ga})),
-        adversary(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})) {}
+        adversary(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})),
+        pretrained(e.discriminator, e.flight.robots, derive_seed(e.seed, {seed_tag::adversary})) {}
   RunState state;
   GeneticAlgorithm ga;
   PopulationBook book;
   Adversary adversary;
+  Adversary pretrained;
 };
 
 }  // namespace
@@ -53,17 +55,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (auto it = c.blobs.find("adversary"); it != c.blobs.end()) fuzz::repair_fnv1a(it->second);
   Parts p(e);
   try {
-    restore_run_checkpoint(c, e, p.state, p.ga, p.book, p.adversary);
+    restore_run_checkpoint(c, e, p.state, p.ga, p.book, p.adversary, p.pretrained);
     checkpoint_log_offsets(c);
     checkpoint_phase(c);
   } catch (const std::runtime_error&) {
     return 0;
   }
-  const std::string again = encode_run_checkpoint(e, {p.state, p.ga, p.book, p.adversary}, p.state.run_wall_s, {});
+  const std::string again = encode_run_checkpoint(e, {p.state, p.ga, p.book, p.adversary, p.pretrained}, p.state.run_wall_s, {});
   Parts q(e);
-  restore_run_checkpoint(decode_checkpoint(again, "again"), e, q.state, q.ga, q.book, q.adversary);
+  restore_run_checkpoint(decode_checkpoint(again, "again"), e, q.state, q.ga, q.book, q.adversary, q.pretrained);
   fuzz::require(q.ga.to_json() == p.ga.to_json(), "a restored GA checkpoints and restores to itself");
   fuzz::require(q.book.checkpoint_json() == p.book.checkpoint_json(), "a restored book checkpoints to itself");
   fuzz::require(q.adversary.save_state() == p.adversary.save_state(), "a restored adversary checkpoints to itself");
+  fuzz::require(q.pretrained.weights_bytes() == p.pretrained.weights_bytes(),
+                "restored pretrained weights checkpoint to themselves");
   return 0;
 }

@@ -12,26 +12,8 @@
 namespace privflock {
 namespace {
 
-FlightResult fake_flight(int robots, int samples, int leader, float base = 0) {
-  FlightResult f;
-  f.robots = robots;
-  f.observation_samples = samples;
-  f.leader_id = leader;
-  f.observations.resize(static_cast<std::size_t>(samples) * robots * 3);
-  for (int t = 0; t < samples; ++t)
-    for (int r = 0; r < robots; ++r)
-      for (int a = 0; a < 3; ++a) f.observations[(t * robots + r) * 3 + a] = base + t * 10.f + r + a * 0.25f;
-  return f;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FileFormatError& e) {
-    return e.what();
-  }
-  return "(no FileFormatError)";
-}
+using test::fake_flight;
+using test::error_of;
 
 // Windows are disjoint blocks [k·C, k·C + C), centred on the first sample's mean position; leftovers dropped.
 TEST(WindowsTest, DisjointBlocksCentredOnFirstSample) {
@@ -75,6 +57,18 @@ TEST(TrainingSetTest, KeepsRecentQualifyingFlightsAndRoundTrips) {
   std::string bytes = s.encode();
   bytes[bytes.size() / 2] ^= 0x40;
   EXPECT_NE(error_of([&] { TrainingSet::decode(bytes, "set.bin"); }).find("CRC"), std::string::npos);
+}
+
+// The label histogram has N entries counting the archive's windows per leader, evicted flights excluded.
+TEST(TrainingSetTest, LabelCountsFollowTheArchive) {
+  TrainingSet s(4, 11, 2, 500.0);
+  EXPECT_EQ(s.label_counts(), (std::vector<int>{0, 0, 0, 0}));
+  s.add_flight(fake_flight(4, 22, 0), 1.0);  // 2 windows of leader 0, evicted below
+  s.add_flight(fake_flight(4, 33, 3), 1.0);  // 3 windows of leader 3
+  EXPECT_EQ(s.label_counts(), (std::vector<int>{2, 0, 0, 3}));
+  s.add_flight(fake_flight(4, 11, 1), 1.0);  // 1 window of leader 1; the leader-0 flight drops out
+  EXPECT_EQ(s.label_counts(), (std::vector<int>{0, 1, 0, 3}));
+  EXPECT_EQ(TrainingSet::decode(s.encode(), "<memory>").label_counts(), s.label_counts());
 }
 
 }  // namespace
