@@ -17,6 +17,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -52,11 +53,14 @@ struct Range {
   static constexpr Range open_hi(Bound lo, Bound hi) { return {lo, hi, false, true}; }
 };
 
-// An array with min..max entries.
+// An array with min..max entries; an array of numbers also holds each entry
+// to [-limit, limit] (each_within), else only to finite values.
 struct Count {
   std::size_t min, max;
+  double limit = std::numeric_limits<double>::infinity();
   static constexpr Count exactly(std::size_t n) { return {n, n}; }
   static constexpr Count at_least(std::size_t n) { return {n, std::numeric_limits<std::size_t>::max()}; }
+  constexpr Count each_within(double bound) const { return {min, max, bound}; }
 };
 
 // A pair [a, b] of finite numbers with lo <= a <= b <= hi (a range to draw from).
@@ -259,7 +263,8 @@ struct ObjectiveConfig {
 
   template <class Self, class V>
   static void visit(Self& s, V& v) {
-    v("weights", s.weights, Count::exactly(9), "", "b, one weight per metric");
+    // |b_i| <= 1e6 keeps F finite for every flight a simulator can fly (docs/experiment-file.md "objective").
+    v("weights", s.weights, Count::exactly(9).each_within(1e6), "", "b, one weight per metric");
     v("spacing_min_m", s.spacing_min_m, Range::closed(0, 1000), "m", "no spacing penalty strictly inside (min, max)");
     v("spacing_max_m", s.spacing_max_m, Range::closed("spacing_min_m", 1000), "m", "");
     v("speed_target_mps", s.speed_target_mps, Range::open_lo(0, 100), "m/s", "no speed penalty above this");
@@ -269,7 +274,7 @@ struct ObjectiveConfig {
     v("alignment_epsilon", s.alignment_epsilon, Range::open_lo(0, 1), "m/s", "ε in φa's norms");
     v("kappa", s.kappa, Range::closed(-1e9, 1e9), "", "κ: privacy counts only when F < κ");
     v("beta", s.beta, Range::closed(0, 1), "", "β in Υ = β F + (1 - β) P");
-    v("gamma", s.gamma, Range::open_lo(0, 1e6), "", "γ in P = 1 / (CE + γ)");
+    v("gamma", s.gamma, Range::closed(1e-6, 1e6), "", "γ in P = 1 / (CE + γ); P <= 1 / γ");
   }
 };
 
@@ -327,7 +332,8 @@ struct DiscriminatorConfig {
   template <class Self, class V>
   static void visit(Self& s, V& v) {
     v("window_s", s.window_s, Range::closed(0.5, 600), "s", "W");
-    v("rate_hz", s.rate_hz, Range::open_lo(0, 100), "Hz", "f_D; a window holds C = W f_D + 1 samples");
+    // >= 0.01 Hz: a flight's observation stride, physics_hz / f_D steps, stays small.
+    v("rate_hz", s.rate_hz, Range::closed(0.01, 100), "Hz", "f_D; a window holds C = W f_D + 1 samples");
     v("conv_channels", s.conv_channels, Range::closed(1, 1024), "", "");
     v("hidden", s.hidden, Range::closed(1, 65536), "", "");
     v("dropout", s.dropout, Range::open_hi(0, 1), "", "");
@@ -479,9 +485,17 @@ struct Experiment {
 
 // ---------------------------------------------------------------------------
 
+// JSON text as experiment files and flight specs must be: valid JSON, nested
+// at most 64 deep, every number within a double's range, no object with a key
+// twice. Throws ConfigError naming the JSON path of the fault (`path` is the
+// text's own, "" for a whole experiment) and, for a syntax error or a number
+// out of range, its line and column.
+nlohmann::json parse_json_strict(std::string_view text, const std::string& path = "");
 // Parses and validates an experiment. Every key is optional; unknown keys,
 // wrong types and out-of-range values throw ConfigError naming the JSON path.
 Experiment parse_experiment(const nlohmann::json& j);
+// parse_json_strict, then parse_experiment (Path keys are left as written).
+Experiment parse_experiment_text(std::string_view text);
 // Reads `path` (JSON) and parses it; ConfigError names the file on any error.
 Experiment load_experiment(const std::string& path);
 // The resolved experiment, every key present (parse_experiment(to_json(e)) == e).
@@ -497,5 +511,8 @@ GaConfig ga_config_from_json(const nlohmann::json& j, const std::string& path);
 void validate(const Experiment& e);
 void validate(const FlightConfig& f, const std::string& path = "flight");
 void validate(const GaConfig& g);
+// Throws ConfigError naming `path` unless `hz` is in discriminator.rate_hz's
+// range (a flight spec's observation rate is that key's value).
+void check_observation_rate(double hz, const std::string& path);
 
 }  // namespace privflock

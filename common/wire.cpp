@@ -1,6 +1,7 @@
 #include "common/wire.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +24,13 @@ constexpr int FlightStats::* kCountFields[] = {
 static_assert(std::size(kStatFields) + std::size(kCountFields) + 1 == kWireStatsCount,
               "stats = doubles, counts, leader_crashed");
 
+// A count the stats carry (collisions, contact steps, crashed robots), or -1
+// when it is not a whole number in [0, INT_MAX] (result_problem refuses such a result).
+int as_count(double v) {
+  if (!(v >= 0 && v <= std::numeric_limits<int>::max()) || v != std::floor(v)) return -1;
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 idl::FlightSpec to_idl(const FlightSpec& spec) {
@@ -39,13 +47,12 @@ FlightSpec from_idl(const idl::FlightSpec& w) {
   FlightSpec spec;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(w.flight_json());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError(std::string("spec.flight_json is not valid JSON: ") + e.what());
+    j = parse_json_strict(w.flight_json(), "spec.flight");
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("spec.flight_json: ") + e.what());
   }
   spec.flight = parse_flight(j, "spec.flight");
-  if (!(std::isfinite(w.observation_hz()) && w.observation_hz() > 0))
-    throw ConfigError("spec.observation_hz must be a positive number, got " + std::to_string(w.observation_hz()));
+  check_observation_rate(w.observation_hz(), "spec.observation_hz");
   spec.observation_hz = w.observation_hz();
   spec.seed = w.seed();
   // The hand-tuned controller's radii lie outside the GA's bounds, so bounds are
@@ -86,7 +93,7 @@ FlightResult from_idl(const idl::FlightResult& w) {
   if (s.size() == kWireStatsCount) {  // result_problem() refuses any other size
     std::size_t k = 0;
     for (auto field : kStatFields) r.stats.*field = s[k++];
-    for (auto field : kCountFields) r.stats.*field = static_cast<int>(s[k++]);
+    for (auto field : kCountFields) r.stats.*field = as_count(s[k++]);
     r.stats.leader_crashed = s[k] != 0.0;
   }
   r.robots = static_cast<int>(w.robots());
@@ -102,6 +109,13 @@ std::string result_problem(const idl::FlightResult& w, int expected_robots, int 
     return "stats has " + std::to_string(w.stats().size()) + " values, expected " + std::to_string(kWireStatsCount);
   for (std::size_t i = 0; i < w.stats().size(); ++i)
     if (!std::isfinite(w.stats()[i])) return "stats[" + std::to_string(i) + "] is not finite";
+  for (std::size_t i = std::size(kStatFields); i + 1 < kWireStatsCount; ++i)
+    if (as_count(w.stats()[i]) < 0)
+      return "stats[" + std::to_string(i) + "] (a count) is not a whole number in [0, 2^31), got " +
+             std::to_string(w.stats()[i]);
+  if (w.stats().back() != 0.0 && w.stats().back() != 1.0)
+    return "stats[" + std::to_string(kWireStatsCount - 1) + "] (leader crashed) is neither 0 nor 1, got " +
+           std::to_string(w.stats().back());
   if (static_cast<int>(w.robots()) != expected_robots)
     return "robots is " + std::to_string(w.robots()) + ", expected " + std::to_string(expected_robots);
   if (expected_samples >= 0 && static_cast<int>(w.observation_samples()) != expected_samples)

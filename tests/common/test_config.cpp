@@ -1,5 +1,6 @@
 // Experiment files: defaults, round trips, and errors that name the JSON path.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +27,16 @@ namespace {
 std::string error_of(const std::string& text) {
   try {
     parse_experiment(json::parse(text));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Parses `text` as an experiment file's text and returns the ConfigError message ("" when it parsed).
+std::string error_text(const std::string& text) {
+  try {
+    privflock::parse_experiment_text(text);
   } catch (const ConfigError& e) {
     return e.what();
   }
@@ -97,6 +108,27 @@ TEST(Config, OutOfRangeNamesRangeAndValue) {
   EXPECT_NE(error_of(R"({"objective":{"weights":[1,2]}})").find("9 entries"), std::string::npos);
 }
 
+// Objective weights are bounded by 1e6 (F stays finite) and γ by [1e-6, 1e6] (P stays finite).
+TEST(Config, ObjectiveBoundsKeepScoresFinite) {
+  EXPECT_NE(error_of(R"({"objective":{"weights":[1e308,1,1,1,1,1,1,1,1]}})")
+                .find("objective.weights[0] must be in [-1000000, 1000000], got 1e+308"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"objective":{"weights":[1,1,1,1,1,1,1,1,-1000001]}})").find("objective.weights[8]"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"objective":{"weights":[1e6,-1e6,0,0,0,0,0,0,0]}})"), "");
+  EXPECT_NE(error_of(R"({"objective":{"gamma":1e-300}})").find("objective.gamma must be in [9.9999999999999995e-07"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"objective":{"gamma":1e-6}})"), "");
+}
+
+// discriminator.rate_hz is at least 0.01 Hz: 1e-30 Hz passed every rule (any huge ratio is "whole") and
+// overflowed the simulator's observation stride.
+TEST(Config, ObservationRateIsBoundedBelow) {
+  EXPECT_NE(error_of(R"({"discriminator":{"rate_hz":1e-30}})").find("discriminator.rate_hz must be in [0.01, 100]"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"discriminator":{"rate_hz":0.2}})"), "");
+}
+
 // Enumerations list the allowed names.
 TEST(Config, BadEnumListsChoices) {
   const std::string m = error_of(R"({"ga":{"crossover":"double"}})");
@@ -125,6 +157,58 @@ TEST(Config, LoadNamesFile) {
   }
   std::filesystem::remove(path);
   EXPECT_THROW(privflock::load_experiment("/nonexistent/x.json"), ConfigError);
+}
+
+// A number beyond a double's range is a ConfigError naming the file, the key and where it is.
+TEST(Config, NumberOverflowNamesFileKeyAndPosition) {
+  const auto path = std::filesystem::temp_directory_path() / "privflock_overflow_experiment.json";
+  { std::ofstream(path) << "{\"flight\": {\n  \"flocking_s\": 1e309}}"; }
+  try {
+    privflock::load_experiment(path.string());
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(path.string() + ": ", 0), 0u) << m;
+    EXPECT_NE(m.find("number 1e309 at flight.flocking_s is outside the range of a double (line 2, column 17)"),
+              std::string::npos)
+        << m;
+  }
+  std::filesystem::remove(path);
+  EXPECT_NE(error_text(R"({"objective": {"weights": [1, 1, -1e400, 1, 1, 1, 1, 1, 1]}})")
+                .find("number -1e400 at objective.weights[2] is outside"),
+            std::string::npos);
+  EXPECT_NE(error_text("{\"seed\": 1" + std::string(400, '0') + "}").find("at seed is outside"), std::string::npos);
+}
+
+// A key given twice in one object is an error naming the key and its path, at any depth.
+TEST(Config, DuplicateKeysAreErrors) {
+  EXPECT_NE(error_text(R"({"flight": {"robots": 5, "robots": 6}})").find("duplicate key \"robots\" at flight.robots"),
+            std::string::npos);
+  EXPECT_NE(error_text(R"({"seed": 1, "name": "a", "seed": 1})").find("duplicate key \"seed\" at seed"),
+            std::string::npos);
+  EXPECT_NE(error_text(R"({"flight": {"robot": {}}, "flight": {}})").find("duplicate key \"flight\" at flight"),
+            std::string::npos);
+  EXPECT_NE(error_text(R"({"flight": {"robot": {"mass_kg": 1, "radius_m": 0.2, "mass_kg": 2}}})")
+                .find("at flight.robot.mass_kg"),
+            std::string::npos);
+  try {
+    privflock::parse_json_strict(R"([{"a": 1}, {"b": [0, {"c": 1, "c": 2}]}])", "x");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("duplicate key \"c\" at x[1].b[1].c"), std::string::npos) << e.what();
+  }
+  // The same key in sibling objects is not a duplicate.
+  EXPECT_EQ(error_text(R"({"flight": {"robot": {"mass_kg": 1}, "noise": {}}, "ga": {"population": 4}})"), "");
+}
+
+// Syntax errors keep nlohmann's line and column and gain the JSON path; nesting is bounded.
+TEST(Config, SyntaxErrorsAndDepth) {
+  const std::string m = error_text("{\"flight\": {\"robots\": 5,, }}");
+  EXPECT_EQ(m.rfind("not valid JSON at flight: ", 0), 0u) << m;
+  EXPECT_NE(m.find("line 1, column 25"), std::string::npos) << m;
+  EXPECT_NE(error_text(std::string(64, '[') + std::string(64, ']')).find("must be an object"), std::string::npos);
+  EXPECT_NE(error_text(std::string(65, '[') + std::string(65, ']')).find("nested deeper than 64 levels"),
+            std::string::npos);
 }
 
 // Every shipped experiment file parses.
@@ -170,11 +254,14 @@ struct SchemaKey {
   std::string unit;
   std::optional<Range> range;  // numbers
   std::string text;            // other values: how the docs' range column starts
+  std::optional<Range> each;   // arrays of bounded numbers: the interval after `text`
 };
 
 template <class T>
 std::string value_text(const Count& c) {
-  if (c.min == c.max) return std::to_string(c.min) + (std::is_same_v<T, std::vector<double>> ? " finite numbers" : " entries");
+  if (c.min == c.max && std::is_same_v<T, std::vector<double>>)
+    return std::to_string(c.min) + (std::isfinite(c.limit) ? " numbers in " : " finite numbers");
+  if (c.min == c.max) return std::to_string(c.min) + " entries";
   if (c.min == 1 && c.max == Count::at_least(1).max) return "non-empty";
   return "at least " + std::to_string(c.min) + " entries";
 }
@@ -218,6 +305,9 @@ class SchemaLister {
     k.unit = unit;
     if constexpr (std::is_same_v<Spec, Range>) k.range = spec;
     else k.text = value_text<T>(spec);
+    if constexpr (std::is_same_v<Spec, Count>) {
+      if (std::isfinite(spec.limit)) k.each = Range::closed(-spec.limit, spec.limit);
+    }
     EXPECT_TRUE(out_.emplace(join_key(section_, key), k).second) << "duplicate key " << key;
   }
 
@@ -299,6 +389,11 @@ void check_doc_row(const std::string& path, const SchemaKey& k, const std::strin
   } else {
     const bool starts = range.compare(0, k.text.size(), k.text) == 0;
     const std::string rest = starts ? range.substr(k.text.size()) : "";
+    if (k.each) {
+      EXPECT_TRUE(starts) << "range cell: " << range << ", schema: " << k.text;
+      EXPECT_EQ(range_mismatch(rest, *k.each), "") << "range cell: " << range;
+      return;
+    }
     const bool more_names = rest.rfind(", `", 0) == 0;  // an enum value the schema lacks
     EXPECT_TRUE(starts && !more_names && (rest.empty() || rest[0] == ',' || rest[0] == ';'))
         << "range cell: " << range << ", schema: " << k.text;

@@ -94,6 +94,70 @@ TEST(Wire, BadSpecNamesField) {
   EXPECT_THROW(from_idl(w), ConfigError);
 }
 
+// A worker given a flight JSON with an overflowing number or a duplicate key gets a ConfigError naming the key.
+TEST(Wire, HostileFlightJsonIsConfigError) {
+  idl::FlightSpec w = to_idl(FlightSpec{});
+  auto error_of = [&](const std::string& text) -> std::string {
+    w.flight_json(text);
+    try {
+      from_idl(w);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of(R"({"flocking_s": 1e309})").find("number 1e309 at spec.flight.flocking_s is outside"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"robots": 5, "robots": 5})").find("duplicate key \"robots\" at spec.flight.robots"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"robots": 5})"), "");
+}
+
+// A spec's observation rate must be in discriminator.rate_hz's range: 6e-35 Hz (found by fuzzing) made the
+// worker's observation stride overflow a long.
+TEST(Wire, ObservationRateInSchemaRange) {
+  idl::FlightSpec w = to_idl(FlightSpec{});
+  for (double bad : {6.23e-35, 0.0, -2.0, 1000.0, std::nan("")}) {
+    w.observation_hz(bad);
+    try {
+      from_idl(w);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("spec.observation_hz must be in [0.01, 100]"), std::string::npos)
+          << e.what();
+    }
+  }
+  w.observation_hz(0.01);
+  EXPECT_EQ(from_idl(w).observation_hz, 0.01);
+}
+
+// The counts (collisions, contact steps, crashed robots) must be whole numbers in [0, INT_MAX]
+// (fuzzing found 1e294) and leader-crashed 0 or 1: result_problem refuses others and from_idl
+// converts them without undefined behaviour.
+TEST(Wire, CountsMustBeCounts) {
+  const std::size_t first_count = kWireStatsCount - 4;  // collisions; then contact steps, crashed robots
+  for (std::size_t i = first_count; i + 1 < kWireStatsCount; ++i) {
+    for (double bad : {1.27734e+294, -1.0, 2.5, 2147483648.0}) {
+      idl::FlightResult w = to_idl(sample_result());
+      auto stats = w.stats();
+      stats[i] = bad;
+      w.stats(stats);
+      EXPECT_NE(result_problem(w, 9, 3).find("(a count) is not a whole number"), std::string::npos) << i << " " << bad;
+      const FlightStats got = from_idl(w).stats;
+      EXPECT_EQ(i == first_count ? got.collisions : i == first_count + 1 ? got.contact_steps : got.crashed_robots, -1);
+    }
+  }
+  idl::FlightResult w = to_idl(sample_result());
+  auto stats = w.stats();
+  stats[first_count] = 2147483647.0;
+  w.stats(stats);
+  EXPECT_EQ(result_problem(w, 9, 3), "");
+  EXPECT_EQ(from_idl(w).stats.collisions, 2147483647);
+  stats.back() = 0.5;
+  w.stats(stats);
+  EXPECT_NE(result_problem(w, 9, 3).find("(leader crashed) is neither 0 nor 1"), std::string::npos);
+}
+
 // A flight result survives internal -> IDL -> CDR -> IDL -> internal bit for bit.
 TEST(Wire, FlightResultRoundTrip) {
   const FlightResult r = sample_result();
