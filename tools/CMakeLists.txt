@@ -17,3 +17,25 @@ target_include_directories(privflock_monitor PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(privflock_monitor PUBLIC privflock_common nlohmann_json::nlohmann_json)
 add_executable(flock-monitor flock_monitor.cpp monitor_dds.cpp monitor_terminal.cpp)
 target_link_libraries(flock-monitor PRIVATE privflock_monitor privflock_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# flock-eval: re-fly a run's champions on fresh seeds and judge them with the
+# run's discriminators and a retrained adversary; the generalisation matrix.
+# The evaluation is a library so the unit tests (tests/tools) can use it.
+add_library(privflock_eval STATIC
+  eval/champions.cpp
+  eval/controller_flights.cpp
+  eval/eval_options.cpp
+  eval/matrix.cpp
+  eval/observed_flights.cpp
+  eval/observer.cpp
+  eval/parallel.cpp
+  eval/report_text.cpp
+  eval/run_source.cpp
+  eval/stats.cpp
+  eval/verdicts.cpp
+)
+target_include_directories(privflock_eval PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(privflock_eval PUBLIC privflock_adversary privflock_cluster privflock_worker privflock_common
+                      nlohmann_json::nlohmann_json)
+add_executable(flock-eval flock_eval.cpp)
+target_link_libraries(flock-eval PRIVATE privflock_eval CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -64,6 +64,10 @@ FlightScore Adversary::judge(const FlightResult& r, const ObjectiveConfig& objec
   return impl_->disc.score_flight(make_windows(r, impl_->shape.samples), objective);
 }
 
+FlightScore Adversary::judge_windows(const WindowSet& w, const ObjectiveConfig& objective) {
+  return impl_->disc.score_flight(w, objective);
+}
+
 WindowSet Adversary::windows_of(const std::vector<const FlightResult*>& flights) const {
   return pack(flights, impl_->shape.robots, impl_->shape.samples);
 }

@@ -41,6 +41,9 @@ class Adversary {
   // Scores a flight with the current network in evaluation mode; its P
   // follows `objective` (γ).
   FlightScore judge(const FlightResult& r, const ObjectiveConfig& objective);
+  // As judge, on windows already cut (and perhaps transformed: an observer's
+  // noise or robot order, tools/eval) of one flight.
+  FlightScore judge_windows(const WindowSet& flight_windows, const ObjectiveConfig& objective);
 
   // Every disjoint window of the given flights, in their order.
   WindowSet windows_of(const std::vector<const FlightResult*>& flights) const;

@@ -5,3 +5,15 @@ privflock_add_gtest(test_tools SOURCES test_monitor_state.cpp test_monitor_rende
 # and a self-test showing the checker catches a broken rule.
 add_test(NAME include_rules COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_rules.py ${PROJECT_SOURCE_DIR})
 add_test(NAME include_rules_self_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_rules.py --self-test)
+
+# flock-eval's library: statistics, the observer (noise, shuffled order), the
+# verdicts and retrained adversary, the champions report and the matrix.
+privflock_add_gtest(test_eval
+  SOURCES test_eval_stats.cpp test_eval_observer.cpp test_eval_verdicts.cpp test_eval_champions.cpp
+  LIBS privflock_eval)
+
+# flock-eval end to end: reports independent of the thread count, Markdown,
+# and bad input (exit 2 naming the problem).
+add_test(NAME flock_eval_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/flock_eval_cli.sh $<TARGET_FILE:flock-eval> $<TARGET_FILE:flock-disc>)
+set_tests_properties(flock_eval_cli PROPERTIES TIMEOUT 300)
