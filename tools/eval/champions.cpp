@@ -42,21 +42,32 @@ json settings_json(const EvalOptions& o, const Experiment& e) {
           {"retrain", {{"epochs", retrain_epochs(o, e)}, {"train_fraction", o.train_fraction}, {"split", "by flight"}}}};
 }
 
-// Every controller × noise level, on o.threads threads; rows[c][s].
+// The first controller with c's genes (c itself when none before it has them).
+std::size_t first_with_genes(const RunSource& run, std::size_t c) {
+  for (std::size_t d = 0; d < c; ++d)
+    if (run.controllers[d].genes == run.controllers[c].genes) return d;
+  return c;
+}
+
+// Every controller × noise level, on o.threads threads; rows[c][s]. A
+// controller with an earlier one's genes has its flights, hence its rows.
 std::vector<std::vector<json>> observation_rows(const RunSource& run, const std::vector<FlownController>& flown,
                                                 const EvalOptions& o) {
-  const int levels = static_cast<int>(o.noise.size());
-  const int jobs = static_cast<int>(run.controllers.size()) * levels;
+  std::vector<std::size_t> jobs;  // c · levels + s, unique controllers only
+  for (std::size_t c = 0; c < run.controllers.size(); ++c)
+    if (first_with_genes(run, c) == c)
+      for (std::size_t s = 0; s < o.noise.size(); ++s) jobs.push_back(c * o.noise.size() + s);
   std::vector<std::vector<json>> rows(run.controllers.size(), std::vector<json>(o.noise.size()));
   std::mutex progress;
   int done = 0;
-  parallel_for(jobs, o.threads, [&](int i) {
-    const auto c = static_cast<std::size_t>(i / levels), s = static_cast<std::size_t>(i % levels);
+  parallel_for(static_cast<int>(jobs.size()), o.threads, [&](int i) {
+    const std::size_t c = jobs[static_cast<std::size_t>(i)] / o.noise.size(), s = jobs[static_cast<std::size_t>(i)] % o.noise.size();
     rows[c][s] = observation_row(run, run.controllers[c], flown[c], o.noise[s], o);
     std::lock_guard lock(progress);
-    std::cerr << "flock-eval: judged and retrained " << ++done << "/" << jobs << " (" << run.controllers[c].role
+    std::cerr << "flock-eval: judged and retrained " << ++done << "/" << jobs.size() << " (" << run.controllers[c].role
               << ", σ² = " << o.noise[s] << ")\n";
   });
+  for (std::size_t c = 0; c < run.controllers.size(); ++c) rows[c] = rows[first_with_genes(run, c)];
   return rows;
 }
 
