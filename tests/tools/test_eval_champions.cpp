@@ -27,10 +27,11 @@ void write_weights(const Experiment& e, int robots, std::uint64_t seed, const st
 }
 
 // A run directory as flock-coordinator leaves it, as far as flock-eval reads it.
-void make_run(const std::string& dir, const Experiment& e, bool pretrained) {
+void make_run(const std::string& dir, const Experiment& e, bool pretrained,
+              const std::vector<double>& genes = test::middle_genes(1.2)) {
   std::filesystem::create_directories(dir);
   write_text(dir + "/experiment.json", to_json(e).dump(2));
-  const json champion = {{"genes", test::middle_genes(1.2)}, {"F", 0.5}, {"Y", 0.4}, {"P", 0.3}};
+  const json champion = {{"genes", genes}, {"F", 0.5}, {"Y", 0.4}, {"P", 0.3}};
   const json other = {{"genes", test::middle_genes(1.8)}, {"F", 0.6}, {"Y", 0.3}, {"P", 0.2}};
   write_text(dir + "/summary.json", json{{"champion_min_F", champion}, {"champion_min_Y", other}, {"best", other}}.dump());
   write_weights(e, e.flight.robots, 1, dir + "/discriminator.bin");
@@ -65,6 +66,32 @@ TEST(EvalChampions, SameReportOnOneAndTwoThreads) {
   EXPECT_DOUBLE_EQ(one["chance"].get<double>(), 0.2);
   EXPECT_EQ(one["controllers"][0]["flocking"]["flights"], 3);
   EXPECT_NE(champions_markdown(one).find("| min_F |"), std::string::npos);
+}
+
+// Real flights of a controller whose leader leaves the flock (it ignores
+// the others and flies its line at ω = 1.5; the followers see only
+// neighbours within 1 m): with a random leader per flight and the robots in
+// a random order per window, the retrained adversary still names it (≈ 100 %
+// of the held-out windows, where the commonest training label would score
+// far less).
+TEST(EvalChampions, RetrainedAdversaryNamesALeaderThatLeaves) {
+  privflock::test::TempDir tmp("eval_leaves");
+  Experiment e = test::small_experiment();
+  e.flight.trajectory = TrajectoryKind::line;
+  e.pretrain.epochs = 40;
+  const std::vector<double> leaves{1.0, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 3.0, 1.0, 1.0};
+  make_run(tmp.file("run"), e, false, leaves);
+  EvalOptions o;
+  o.flights = 12;
+  o.threads = 2;
+  o.order = ObservationOrder::shuffled;
+  o.leader = LeaderChoice::uniform;
+  const json r = evaluate_champions(tmp.file("run"), o);
+  const json& retrained = r["controllers"][0]["observations"][0]["retrained"];
+  EXPECT_EQ(retrained["train_flights"], 8);
+  EXPECT_EQ(retrained["flights"], 4);
+  EXPECT_GE(retrained["accuracy"].get<double>(), 0.9);
+  EXPECT_LE(retrained["majority_baseline"].get<double>(), 0.6);
 }
 
 // A run without pretrained.bin reports no pretrained verdict; without
