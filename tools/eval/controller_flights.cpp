@@ -7,6 +7,8 @@
 #include <map>
 #include <stdexcept>
 
+#include <unistd.h>
+
 #include "common/atomic_file.hpp"
 #include "common/chromosome.hpp"
 #include "common/objective.hpp"
@@ -57,9 +59,13 @@ std::vector<EvalTask> controller_tasks(const Experiment& e, std::span<const doub
 }
 
 std::vector<FlightResult> fly(Evaluator& evaluator, std::span<const EvalTask> tasks, const std::string& label) {
+  const bool terminal = isatty(STDERR_FILENO) != 0;
   const auto outcomes = evaluator.evaluate(tasks, [&](const EvalOutcome&, std::size_t done, std::size_t total) {
-    std::cerr << "\rflock-eval: " << label << " " << done << "/" << total << " flights"
-              << (done == total ? "\n" : "") << std::flush;
+    if (terminal)  // one line, redrawn
+      std::cerr << "\rflock-eval: " << label << " " << done << "/" << total << " flights" << (done == total ? "\n" : "")
+                << std::flush;
+    else if (done == total)  // a log: one line per batch
+      std::cerr << "flock-eval: " << label << " " << total << " flights flown\n";
   });
   std::vector<FlightResult> results;
   for (const auto& o : outcomes) results.push_back(o.result);

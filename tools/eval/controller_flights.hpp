@@ -35,7 +35,8 @@ std::vector<EvalTask> controller_tasks(const Experiment& e, std::span<const doub
                                        std::uint64_t seed, LeaderChoice leader, std::uint64_t first_id);
 
 // Flies `tasks` on `evaluator`, showing "flock-eval: LABEL d/n flights" on
-// stderr; results in task order.
+// stderr (redrawn on a terminal, one line at the end otherwise); results in
+// task order.
 std::vector<FlightResult> fly(Evaluator& evaluator, std::span<const EvalTask> tasks, const std::string& label);
 
 // F (median, quartiles, IQR) over the ok flights with a finite F; failed,
