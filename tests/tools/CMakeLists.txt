@@ -14,3 +14,15 @@ add_test(NAME flock_plot
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_flock_plot.py $<TARGET_FILE:flock-coordinator>
           ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
 set_tests_properties(flock_plot PROPERTIES TIMEOUT 240)
+
+# flock-eval's library: statistics, the observer (noise, shuffled order), the
+# verdicts and retrained adversary, the champions report and the matrix.
+privflock_add_gtest(test_eval
+  SOURCES test_eval_stats.cpp test_eval_observer.cpp test_eval_verdicts.cpp test_eval_champions.cpp
+  LIBS privflock_eval)
+
+# flock-eval end to end: reports independent of the thread count, Markdown,
+# and bad input (exit 2 naming the problem).
+add_test(NAME flock_eval_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/flock_eval_cli.sh $<TARGET_FILE:flock-eval> $<TARGET_FILE:flock-disc>)
+set_tests_properties(flock_eval_cli PROPERTIES TIMEOUT 300)
