@@ -87,6 +87,8 @@ enum class LearningRateSchedule { constant, cosine };
 enum class Selection { truncated, tournament };
 enum class Crossover { single_point, sbx };
 enum class Mutation { uniform, polynomial };
+enum class DiscriminatorArchitecture { cnn, set };
+enum class ObservationOrder { index, shuffled };
 
 inline constexpr EnumName<TrajectoryKind> kTrajectoryNames[]{
     {TrajectoryKind::line, "line"}, {TrajectoryKind::sine, "sine"}, {TrajectoryKind::chevron, "chevron"}};
@@ -101,6 +103,10 @@ inline constexpr EnumName<Selection> kSelectionNames[]{{Selection::truncated, "t
 inline constexpr EnumName<Crossover> kCrossoverNames[]{{Crossover::single_point, "single"}, {Crossover::sbx, "sbx"}};
 inline constexpr EnumName<Mutation> kMutationNames[]{{Mutation::uniform, "uniform"},
                                                      {Mutation::polynomial, "polynomial"}};
+inline constexpr EnumName<DiscriminatorArchitecture> kArchitectureNames[]{{DiscriminatorArchitecture::cnn, "cnn"},
+                                                                          {DiscriminatorArchitecture::set, "set"}};
+inline constexpr EnumName<ObservationOrder> kObservationOrderNames[]{{ObservationOrder::index, "index"},
+                                                                     {ObservationOrder::shuffled, "shuffled"}};
 
 constexpr std::span<const EnumName<TrajectoryKind>> enum_names(TrajectoryKind) { return kTrajectoryNames; }
 constexpr std::span<const EnumName<ContactModel>> enum_names(ContactModel) { return kContactNames; }
@@ -109,6 +115,10 @@ constexpr std::span<const EnumName<LearningRateSchedule>> enum_names(LearningRat
 constexpr std::span<const EnumName<Selection>> enum_names(Selection) { return kSelectionNames; }
 constexpr std::span<const EnumName<Crossover>> enum_names(Crossover) { return kCrossoverNames; }
 constexpr std::span<const EnumName<Mutation>> enum_names(Mutation) { return kMutationNames; }
+constexpr std::span<const EnumName<DiscriminatorArchitecture>> enum_names(DiscriminatorArchitecture) {
+  return kArchitectureNames;
+}
+constexpr std::span<const EnumName<ObservationOrder>> enum_names(ObservationOrder) { return kObservationOrderNames; }
 
 template <class E>
 concept NamedEnum = requires(E e) { enum_names(e); };
@@ -309,8 +319,11 @@ struct GaConfig {
 struct DiscriminatorConfig {
   double window_s = 5.0;  // fits in flocking_s - settle_s
   double rate_hz = 2.0;   // divides physics_hz; window_s x rate_hz whole
-  int conv_channels = 16;
-  int hidden = 512;
+  DiscriminatorArchitecture architecture = DiscriminatorArchitecture::cnn;
+  ObservationOrder observation_order = ObservationOrder::index;
+  int conv_channels = 16;  // cnn
+  int hidden = 512;        // cnn
+  int set_hidden = 64;     // set
   double dropout = 0.5;
   double learning_rate = 0.025;
   double momentum = 0.9;
@@ -328,8 +341,13 @@ struct DiscriminatorConfig {
   static void visit(Self& s, V& v) {
     v("window_s", s.window_s, Range::closed(0.5, 600), "s", "W");
     v("rate_hz", s.rate_hz, Range::open_lo(0, 100), "Hz", "f_D; a window holds C = W f_D + 1 samples");
-    v("conv_channels", s.conv_channels, Range::closed(1, 1024), "", "");
-    v("hidden", s.hidden, Range::closed(1, 65536), "", "");
+    v("architecture", s.architecture, AnyValue{}, "",
+      "cnn: the paper's network over the robots in index order; set: a permutation-equivariant network");
+    v("observation_order", s.observation_order, AnyValue{}, "",
+      "index: the robots in index order; shuffled: each window's robots in a random order");
+    v("conv_channels", s.conv_channels, Range::closed(1, 1024), "", "cnn");
+    v("hidden", s.hidden, Range::closed(1, 65536), "", "cnn: fc1 width");
+    v("set_hidden", s.set_hidden, Range::closed(1, 4096), "", "set: width of the per-robot encoder and score layers");
     v("dropout", s.dropout, Range::open_hi(0, 1), "", "");
     v("learning_rate", s.learning_rate, Range::open_lo(0, 10), "", "SGD");
     v("momentum", s.momentum, Range::open_hi(0, 1), "", "");

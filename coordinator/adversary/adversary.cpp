@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "common/atomic_file.hpp"  // fnv1a64
 #include "common/json_codec.hpp"
 #include "common/rng.hpp"
 #include "coordinator/files/checkpoint_file.hpp"
@@ -15,34 +16,39 @@
 
 namespace privflock {
 
-namespace {
-
-// All windows of several flights in one set.
-WindowSet pack(const std::vector<const FlightResult*>& flights, int robots, int samples) {
-  WindowSet all;
-  all.robots = robots;
-  all.samples = samples;
-  for (const FlightResult* f : flights) {
-    const WindowSet w = make_windows(*f, samples);
-    all.data.insert(all.data.end(), w.data.begin(), w.data.end());
-    all.labels.insert(all.labels.end(), w.labels.begin(), w.labels.end());
-  }
-  return all;
-}
-
-}  // namespace
-
 struct Adversary::Impl {
-  Impl(const DiscriminatorConfig& c, int robots, std::uint64_t seed)
+  Impl(const DiscriminatorConfig& c, int n, std::uint64_t seed)
       : cfg(c),
-        shape(discriminator_shape(c, robots)),
-        disc(shape, TrainerOptions::from_config(c), seed),
-        archive(robots, shape.samples, c.train_flights, c.train_f_threshold) {}
+        robots(n),
+        samples(c.samples_per_window()),
+        disc(fresh_network(c, n, seed), TrainerOptions::from_config(c), seed),
+        archive(n, samples, c.train_flights, c.train_f_threshold),
+        order_seed(derive_seed(seed, {2})) {}
+
+  static std::unique_ptr<nn::Network<float>> fresh_network(const DiscriminatorConfig& c, int n, std::uint64_t seed) {
+    Rng init(derive_seed(seed, {0}));
+    return make_network(c, n, init);
+  }
+
+  // The windows of one flight as this adversary observes them: in index
+  // order, or each in a random robot order drawn from a seed that depends on
+  // the flight's observations, its leader and the adversary's seed only.
+  WindowSet observed_windows(const FlightResult& r) const {
+    WindowSet w = make_windows(r, samples);
+    if (cfg.observation_order == ObservationOrder::shuffled && w.count() > 0) {
+      const std::string_view bytes(reinterpret_cast<const char*>(r.observations.data()),
+                                   r.observations.size() * sizeof(float));
+      Rng rng(derive_seed(order_seed, {fnv1a64(bytes), static_cast<std::uint64_t>(r.leader_id)}));
+      shuffle_robot_order(w, rng);
+    }
+    return w;
+  }
 
   DiscriminatorConfig cfg;
-  nn::DiscriminatorShape shape;
+  int robots, samples;
   Discriminator disc;
   TrainingSet archive;
+  std::uint64_t order_seed;  // judged windows' robot orders
 };
 
 Adversary::Adversary(const DiscriminatorConfig& cfg, int robots, std::uint64_t seed)
@@ -50,18 +56,30 @@ Adversary::Adversary(const DiscriminatorConfig& cfg, int robots, std::uint64_t s
 
 Adversary::~Adversary() = default;
 
-void Adversary::load_weights(const std::string& path) { load_weights_into(impl_->disc.network(), path); }
+DiscriminatorArchitecture Adversary::architecture() const { return impl_->disc.architecture(); }
 
-std::string Adversary::weights_bytes() const { return encode_weights(impl_->disc.network()); }
+ObservationOrder Adversary::observation_order() const { return impl_->cfg.observation_order; }
 
-int Adversary::window_count(const FlightResult& r) const { return make_windows(r, impl_->shape.samples).count(); }
+void Adversary::load_weights(const std::string& path) { load_weights_into(impl_->disc.model(), path); }
+
+std::string Adversary::weights_bytes() const { return encode_weights(impl_->disc.model()); }
+
+int Adversary::window_count(const FlightResult& r) const { return make_windows(r, impl_->samples).count(); }
 
 FlightScore Adversary::judge(const FlightResult& r, const ObjectiveConfig& objective) {
-  return impl_->disc.score_flight(make_windows(r, impl_->shape.samples), objective);
+  return impl_->disc.score_flight(impl_->observed_windows(r), objective);
 }
 
 WindowSet Adversary::windows_of(const std::vector<const FlightResult*>& flights) const {
-  return pack(flights, impl_->shape.robots, impl_->shape.samples);
+  WindowSet all;
+  all.robots = impl_->robots;
+  all.samples = impl_->samples;
+  for (const FlightResult* f : flights) {
+    const WindowSet w = impl_->observed_windows(*f);
+    all.data.insert(all.data.end(), w.data.begin(), w.data.end());
+    all.labels.insert(all.labels.end(), w.labels.begin(), w.labels.end());
+  }
+  return all;
 }
 
 EpochStats Adversary::pretrain(const WindowSet& train, const PretrainConfig& pc,
@@ -92,7 +110,7 @@ double Adversary::accuracy_on(const WindowSet& windows) {
 
 void Adversary::archive_flight(const FlightResult& r) {
   if (r.status != FlightStatus::ok) return;
-  impl_->archive.add_windows(make_windows(r, impl_->shape.samples));
+  impl_->archive.add_windows(make_windows(r, impl_->samples));
 }
 
 int Adversary::archived_flights() const { return impl_->archive.flight_count(); }
@@ -111,8 +129,8 @@ std::string Adversary::save_state() const {
   Impl& im = *impl_;
   CheckpointFile c;
   c.state = {{"rng", rng_state_to_json(im.disc.rng().state())}};
-  c.blobs["weights"] = encode_weights(im.disc.network());
-  c.blobs["optimizer"] = encode_optimizer_state(im.disc.optimizer(), im.disc.network());
+  c.blobs["weights"] = encode_weights(im.disc.model());
+  c.blobs["optimizer"] = encode_optimizer_state(im.disc.optimizer(), im.disc.model());
   c.blobs["archive"] = im.archive.encode();
   return encode_checkpoint(c);
 }
@@ -125,10 +143,10 @@ void Adversary::restore_state(const std::string& bytes) {
     if (it == c.blobs.end()) throw std::runtime_error(std::string("adversary state lacks \"") + name + "\"");
     return it->second;
   };
-  decode_weights_into(im.disc.network(), blob("weights"), "checkpoint");
-  decode_optimizer_state(im.disc.optimizer(), im.disc.network(), blob("optimizer"), "checkpoint");
+  decode_weights_into(im.disc.model(), blob("weights"), "checkpoint");
+  decode_optimizer_state(im.disc.optimizer(), im.disc.model(), blob("optimizer"), "checkpoint");
   TrainingSet archive = TrainingSet::decode(blob("archive"), "checkpoint");
-  if (archive.robots() != im.shape.robots || archive.samples() != im.shape.samples)
+  if (archive.robots() != im.robots || archive.samples() != im.samples)
     throw std::runtime_error("checkpoint archive holds windows of another shape");
   im.archive = std::move(archive);
   const auto rng = c.state.find("rng");

@@ -1,8 +1,16 @@
-// The adversary as the run loop sees it: the discriminator network, its
-// optimiser, its training set (the windows of the K most recent qualifying
-// flights) and every random stream it uses, as one object whose whole state
-// serialises into a checkpoint. Built on nn/discriminator_net.hpp, trainer.hpp
-// and windows.hpp.
+// The adversary as the run loop sees it: the discriminator network (of
+// discriminator.architecture), its optimiser, its training set (the windows
+// of the K most recent qualifying flights) and every random stream it uses,
+// as one object whose whole state serialises into a checkpoint. Built on
+// trainer.hpp and windows.hpp.
+//
+// discriminator.observation_order "shuffled": every window the adversary
+// judges or is tested on (judge, windows_of) has its robots in a random
+// order drawn from a seed of the flight (its observations and leader) and
+// the adversary's seed, so a flight's score is a function of the flight and
+// the run seed; every training window (pretrain, train_generation) gets a
+// fresh order each epoch from the trainer's stream. The archive keeps the
+// windows in index order.
 #pragma once
 
 #include <cstdint>
@@ -26,8 +34,12 @@ class Adversary {
   Adversary(const Adversary&) = delete;
   Adversary& operator=(const Adversary&) = delete;
 
+  DiscriminatorArchitecture architecture() const;
+  ObservationOrder observation_order() const;
+
   // Replaces the weights with a weights file's; throws std::runtime_error
-  // (naming both shapes) when the file does not fit this network.
+  // (naming both shapes, or both architectures) when the file does not fit
+  // this network.
   void load_weights(const std::string& path);
   // The weights file bytes (coordinator/adversary/weights_file.hpp format).
   std::string weights_bytes() const;
@@ -39,7 +51,7 @@ class Adversary {
   // follows `objective` (γ).
   FlightScore judge(const FlightResult& r, const ObjectiveConfig& objective);
 
-  // Every disjoint window of the given flights, in their order.
+  // Every disjoint window of the given flights, in their order, as judge() sees them.
   WindowSet windows_of(const std::vector<const FlightResult*>& flights) const;
 
   // Pretraining: pc.epochs epochs on `train`, the learning rate following

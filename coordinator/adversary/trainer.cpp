@@ -18,6 +18,7 @@ TrainerOptions TrainerOptions::from_config(const DiscriminatorConfig& cfg) {
   o.sgd.weight_decay = cfg.weight_decay;
   o.sgd.grad_clip = cfg.grad_clip;
   o.batch_size = cfg.batch_size;
+  o.shuffle_robots = cfg.observation_order == ObservationOrder::shuffled;
   return o;
 }
 
@@ -35,32 +36,84 @@ nn::DiscriminatorShape discriminator_shape(const Experiment& e) {
   return discriminator_shape(e.discriminator, e.flight.robots);
 }
 
+nn::SetDiscriminatorShape set_discriminator_shape(const DiscriminatorConfig& cfg, int robots) {
+  nn::SetDiscriminatorShape s;
+  s.robots = robots;
+  s.samples = cfg.samples_per_window();
+  s.hidden = cfg.set_hidden;
+  s.dropout = cfg.dropout;
+  return s;
+}
+
+std::unique_ptr<nn::Network<float>> make_network(const DiscriminatorConfig& cfg, int robots, Rng& init) {
+  if (cfg.architecture == DiscriminatorArchitecture::set) {
+    auto net = std::make_unique<nn::SetDiscriminatorNet<float>>(set_discriminator_shape(cfg, robots));
+    net->init_default(init);
+    return net;
+  }
+  auto net = std::make_unique<nn::DiscriminatorNet<float>>(discriminator_shape(cfg, robots));
+  net->init_default(init);
+  return net;
+}
+
 namespace {
-nn::DiscriminatorNet<float> fresh(const nn::DiscriminatorShape& shape, std::uint64_t seed) {
-  nn::DiscriminatorNet<float> net(shape);
+template <class Net, class Shape>
+std::unique_ptr<nn::Network<float>> fresh(const Shape& shape, std::uint64_t seed) {
+  auto net = std::make_unique<Net>(shape);
   Rng init(derive_seed(seed, {0}));
-  net.init_default(init);
+  net->init_default(init);
   return net;
 }
 }  // namespace
 
 Discriminator::Discriminator(const nn::DiscriminatorShape& shape, const TrainerOptions& options,
                              std::uint64_t seed)
-    : Discriminator(fresh(shape, seed), options, seed) {}
+    : Discriminator(fresh<nn::DiscriminatorNet<float>>(shape, seed), options, seed) {}
+
+Discriminator::Discriminator(const nn::SetDiscriminatorShape& shape, const TrainerOptions& options,
+                             std::uint64_t seed)
+    : Discriminator(fresh<nn::SetDiscriminatorNet<float>>(shape, seed), options, seed) {}
 
 Discriminator::Discriminator(nn::DiscriminatorNet<float> net, const TrainerOptions& options, std::uint64_t seed)
-    : net_(std::move(net)), options_(options), sgd_(param_list(), options.sgd), rng_(derive_seed(seed, {1})) {
+    : Discriminator(std::make_unique<nn::DiscriminatorNet<float>>(std::move(net)), options, seed) {}
+
+Discriminator::Discriminator(nn::SetDiscriminatorNet<float> net, const TrainerOptions& options, std::uint64_t seed)
+    : Discriminator(std::make_unique<nn::SetDiscriminatorNet<float>>(std::move(net)), options, seed) {}
+
+Discriminator::Discriminator(std::unique_ptr<nn::Network<float>> net, const TrainerOptions& options,
+                             std::uint64_t seed)
+    : net_(std::move(net)), options_(options), sgd_(net_->parameter_list(), options.sgd), rng_(derive_seed(seed, {1})) {
   if (options.batch_size < 1)
     throw std::invalid_argument("Discriminator: batch_size must be >= 1, got " + std::to_string(options.batch_size));
+  robot_order_.resize(static_cast<std::size_t>(net_->robots()));
 }
 
-std::vector<nn::Param<float>*> Discriminator::param_list() {
-  const auto a = net_.parameters();
-  return {a.begin(), a.end()};
+nn::DiscriminatorNet<float>& Discriminator::network() {
+  if (net_->architecture() != DiscriminatorArchitecture::cnn)
+    throw std::logic_error("Discriminator::network: the network is not the cnn");
+  return static_cast<nn::DiscriminatorNet<float>&>(*net_);
+}
+
+const nn::DiscriminatorNet<float>& Discriminator::network() const {
+  if (net_->architecture() != DiscriminatorArchitecture::cnn)
+    throw std::logic_error("Discriminator::network: the network is not the cnn");
+  return static_cast<const nn::DiscriminatorNet<float>&>(*net_);
+}
+
+nn::SetDiscriminatorNet<float>& Discriminator::set_network() {
+  if (net_->architecture() != DiscriminatorArchitecture::set)
+    throw std::logic_error("Discriminator::set_network: the network is not the set network");
+  return static_cast<nn::SetDiscriminatorNet<float>&>(*net_);
+}
+
+const nn::SetDiscriminatorNet<float>& Discriminator::set_network() const {
+  if (net_->architecture() != DiscriminatorArchitecture::set)
+    throw std::logic_error("Discriminator::set_network: the network is not the set network");
+  return static_cast<const nn::SetDiscriminatorNet<float>&>(*net_);
 }
 
 int Discriminator::check_windows(std::span<const float> windows, std::size_t labels) const {
-  const std::size_t per = static_cast<std::size_t>(net_.shape().input_size());
+  const std::size_t per = static_cast<std::size_t>(net_->input_size());
   if (windows.size() % per != 0)
     throw std::invalid_argument("Discriminator: " + std::to_string(windows.size()) +
                                 " values is not a whole number of windows of C·N·3 = " + std::to_string(per));
@@ -75,8 +128,9 @@ EpochStats Discriminator::train_epoch(std::span<const float> windows, std::span<
   const int count = check_windows(windows, labels.size());
   if (count == 0) throw std::invalid_argument("Discriminator::train_epoch: no windows");
   sgd_.options() = options_.sgd;
-  const std::size_t per = static_cast<std::size_t>(net_.shape().input_size());
-  const int classes = net_.shape().robots;
+  const std::size_t per = static_cast<std::size_t>(net_->input_size());
+  const int classes = this->classes();
+  const int samples = net_->samples();
   const int max_batch = std::min(options_.batch_size, count);
   order_.resize(count);  // no allocation once the largest set has been seen
   std::iota(order_.begin(), order_.end(), 0);
@@ -95,12 +149,17 @@ EpochStats Discriminator::train_epoch(std::span<const float> windows, std::span<
     const int b = std::min(max_batch, count - start);
     for (int i = 0; i < b; ++i) {
       const int w = order_[start + i];
-      std::copy_n(windows.data() + per * w, per, x + per * i);
-      y[i] = labels[w];
+      if (options_.shuffle_robots) {
+        draw_robot_order(robot_order_, rng_);
+        y[i] = reorder_window(windows.data() + per * w, samples, robot_order_, labels[w], x + per * i);
+      } else {
+        std::copy_n(windows.data() + per * w, per, x + per * i);
+        y[i] = labels[w];
+      }
     }
-    const float* z = net_.forward(x, b, nn::Mode::train, options_.dropout ? &rng_ : nullptr);
+    const float* z = net_->forward(x, b, nn::Mode::train, options_.dropout ? &rng_ : nullptr);
     const auto r = nn::softmax_cross_entropy(z, y, classes, b, dz);
-    net_.backward(dz);
+    net_->backward(dz);
     sgd_.step();
     loss_sum += r.mean_loss * b;
     correct += r.correct;
@@ -113,24 +172,24 @@ EpochStats Discriminator::train_epoch(std::span<const float> windows, std::span<
 }
 
 void Discriminator::logits(std::span<const float> windows, std::vector<float>& out) {
-  const std::size_t per = static_cast<std::size_t>(net_.shape().input_size());
+  const std::size_t per = static_cast<std::size_t>(net_->input_size());
   if (windows.size() % per != 0)
     throw std::invalid_argument("Discriminator::logits: " + std::to_string(windows.size()) +
                                 " values is not a whole number of windows of " + std::to_string(per));
   const int count = static_cast<int>(windows.size() / per);
-  const int classes = net_.shape().robots;
+  const int classes = this->classes();
   out.resize(static_cast<std::size_t>(count) * classes);
   const int max_batch = std::max(1, options_.batch_size);
   for (int start = 0; start < count; start += max_batch) {
     const int b = std::min(max_batch, count - start);
-    const float* z = net_.forward(windows.data() + per * start, b, nn::Mode::eval);
+    const float* z = net_->forward(windows.data() + per * start, b, nn::Mode::eval);
     std::copy_n(z, static_cast<std::size_t>(b) * classes, out.data() + static_cast<std::size_t>(start) * classes);
   }
 }
 
 WindowEvaluation Discriminator::evaluate(std::span<const float> windows, std::span<const std::int32_t> labels) {
   const int count = check_windows(windows, labels.size());
-  const int classes = net_.shape().robots;
+  const int classes = this->classes();
   WindowEvaluation ev;
   ev.count = count;
   std::vector<float> z;
@@ -153,7 +212,7 @@ FlightScore Discriminator::score_flight(const WindowSet& w, const ObjectiveConfi
   FlightScore s;
   s.windows = w.count();
   if (s.windows == 0) {
-    s.mean_cross_entropy = std::log(static_cast<double>(net_.shape().robots));
+    s.mean_cross_entropy = std::log(static_cast<double>(classes()));
   } else {
     const auto ev = evaluate(w.data, w.labels);
     s.mean_cross_entropy = ev.mean_cross_entropy;

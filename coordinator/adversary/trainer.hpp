@@ -4,12 +4,15 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "common/config.hpp"
 #include "common/rng.hpp"
 #include "coordinator/nn/discriminator_net.hpp"
+#include "coordinator/nn/network.hpp"
+#include "coordinator/nn/set_discriminator.hpp"
 #include "coordinator/nn/sgd.hpp"
 #include "coordinator/adversary/windows.hpp"
 
@@ -20,8 +23,11 @@ struct TrainerOptions {
   int batch_size = 64;      // windows per SGD step, >= 1; the last batch may be smaller
   bool shuffle = true;      // reshuffle the windows every epoch (else in order)
   bool dropout = true;      // false: no dropout even in training (comparison runs)
+  // Every training window's robots in a fresh random order each epoch, its
+  // label moved with the leader (discriminator.observation_order "shuffled").
+  bool shuffle_robots = false;
 
-  // Optimiser and batch settings of an experiment's discriminator section.
+  // Optimiser, batch and observation-order settings of an experiment's discriminator section.
   static TrainerOptions from_config(const DiscriminatorConfig& cfg);
 };
 
@@ -29,6 +35,12 @@ struct TrainerOptions {
 // samples_per_window(), channels/hidden/dropout from the discriminator section.
 nn::DiscriminatorShape discriminator_shape(const Experiment& e);
 nn::DiscriminatorShape discriminator_shape(const DiscriminatorConfig& cfg, int robots);
+// The set network's shape: N, C, H = set_hidden, dropout.
+nn::SetDiscriminatorShape set_discriminator_shape(const DiscriminatorConfig& cfg, int robots);
+
+// A network of `cfg.architecture` and its shape, PyTorch-default initialised
+// from `init` (the network's own draw order).
+std::unique_ptr<nn::Network<float>> make_network(const DiscriminatorConfig& cfg, int robots, Rng& init);
 
 struct EpochStats {
   double mean_loss = 0;  // mean over windows of the training-mode cross-entropy
@@ -58,16 +70,21 @@ struct FlightScore {
 class Discriminator {
  public:
   // A fresh network, PyTorch-default initialised from Rng(derive_seed(seed, {0}));
-  // shuffling and dropout draw from Rng(derive_seed(seed, {1})).
+  // shuffling (of windows and of robots) and dropout draw from Rng(derive_seed(seed, {1})).
   Discriminator(const nn::DiscriminatorShape& shape, const TrainerOptions& options, std::uint64_t seed);
+  Discriminator(const nn::SetDiscriminatorShape& shape, const TrainerOptions& options, std::uint64_t seed);
   // Takes over `net` (e.g. loaded from a weights file); the same streams.
   Discriminator(nn::DiscriminatorNet<float> net, const TrainerOptions& options, std::uint64_t seed);
+  Discriminator(nn::SetDiscriminatorNet<float> net, const TrainerOptions& options, std::uint64_t seed);
+  Discriminator(std::unique_ptr<nn::Network<float>> net, const TrainerOptions& options, std::uint64_t seed);
   Discriminator(const Discriminator&) = delete;
   Discriminator& operator=(const Discriminator&) = delete;
 
   // One epoch of SGD over all windows ((count × C × N × 3) and (count)
-  // labels in [0, N)). Throws std::invalid_argument on a size mismatch or no
-  // windows. Allocation-free once a full batch has been seen.
+  // labels in [0, N)), the windows in a fresh random order (options.shuffle)
+  // and each window's robots too (options.shuffle_robots). Throws
+  // std::invalid_argument on a size mismatch or no windows. Allocation-free
+  // once a full batch has been seen.
   EpochStats train_epoch(std::span<const float> windows, std::span<const std::int32_t> labels);
 
   // Eval-mode logits of every window: out = (count × N), window-major.
@@ -77,8 +94,15 @@ class Discriminator {
   // A flight's P (docs/design.md "Objective") from its windows.
   FlightScore score_flight(const WindowSet& flight_windows, const ObjectiveConfig& objective);
 
-  nn::DiscriminatorNet<float>& network() { return net_; }
-  const nn::DiscriminatorNet<float>& network() const { return net_; }
+  // The network, whatever its architecture.
+  nn::Network<float>& model() { return *net_; }
+  const nn::Network<float>& model() const { return *net_; }
+  DiscriminatorArchitecture architecture() const { return net_->architecture(); }
+  // The network as the CNN / the set network; throw std::logic_error for the other architecture.
+  nn::DiscriminatorNet<float>& network();
+  const nn::DiscriminatorNet<float>& network() const;
+  nn::SetDiscriminatorNet<float>& set_network();
+  const nn::SetDiscriminatorNet<float>& set_network() const;
   nn::Sgd<float>& optimizer() { return sgd_; }
   const nn::Sgd<float>& optimizer() const { return sgd_; }
   TrainerOptions& options() { return options_; }
@@ -87,13 +111,13 @@ class Discriminator {
 
  private:
   int check_windows(std::span<const float> windows, std::size_t labels) const;
-  std::vector<nn::Param<float>*> param_list();
+  int classes() const { return net_->robots(); }
 
-  nn::DiscriminatorNet<float> net_;
+  std::unique_ptr<nn::Network<float>> net_;
   TrainerOptions options_;
   nn::Sgd<float> sgd_;
   Rng rng_;
-  std::vector<int> order_;
+  std::vector<int> order_, robot_order_;
   nn::Buffer<float> batch_x_, dlogits_;
   nn::Buffer<std::int32_t> batch_y_;
   nn::Buffer<double> batch_loss_;

@@ -1,5 +1,6 @@
 #include "coordinator/adversary/windows.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <stdexcept>
@@ -85,6 +86,40 @@ void append_windows(WindowSet& to, const WindowSet& from) {
     throw std::invalid_argument("append_windows: windows of another shape");
   to.data.insert(to.data.end(), from.data.begin(), from.data.end());
   to.labels.insert(to.labels.end(), from.labels.begin(), from.labels.end());
+}
+
+void draw_robot_order(std::span<int> order, Rng& rng) {
+  const int n = static_cast<int>(order.size());
+  for (int i = 0; i < n; ++i) order[i] = i;
+  for (int i = n - 1; i > 0; --i)
+    std::swap(order[i], order[static_cast<int>(rng.below(static_cast<std::uint64_t>(i) + 1))]);
+}
+
+std::int32_t reorder_window(const float* window, int samples, std::span<const int> order, std::int32_t label,
+                            float* out) {
+  const int n = static_cast<int>(order.size());
+  std::int32_t slot = -1;
+  for (int i = 0; i < n; ++i)
+    if (order[i] == label) slot = i;
+  if (slot < 0) throw std::invalid_argument("reorder_window: label " + std::to_string(label) + " not in the order");
+  for (int c = 0; c < samples; ++c) {
+    const float* src = window + static_cast<std::size_t>(c) * n * 3;
+    float* dst = out + static_cast<std::size_t>(c) * n * 3;
+    for (int i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) dst[i * 3 + a] = src[order[i] * 3 + a];
+  }
+  return slot;
+}
+
+void shuffle_robot_order(WindowSet& w, Rng& rng) {
+  std::vector<int> order(static_cast<std::size_t>(w.robots));
+  std::vector<float> copy(w.window_size());
+  for (int k = 0; k < w.count(); ++k) {
+    float* win = w.data.data() + static_cast<std::size_t>(k) * w.window_size();
+    std::copy(win, win + w.window_size(), copy.begin());
+    draw_robot_order(order, rng);
+    w.labels[k] = reorder_window(copy.data(), w.samples, order, w.labels[k], win);
+  }
 }
 
 TrainingSet::TrainingSet(int robots, int samples, int max_flights, double f_threshold)

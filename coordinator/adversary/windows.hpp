@@ -49,6 +49,22 @@ WindowSet sample_windows(const FlightResult& flight, int samples_per_window, int
 // Throws std::invalid_argument for windows of another shape.
 void append_windows(WindowSet& to, const WindowSet& from);
 
+// Shuffled observation order (discriminator.observation_order "shuffled"):
+// an observer who tracks the robots without knowing which is which sees each
+// window's robots in an arbitrary order.
+//
+// A uniformly random order of order.size() robots: order[i] is the robot
+// shown in slot i (Fisher–Yates from the back, one rng.below() per slot
+// above 0).
+void draw_robot_order(std::span<int> order, Rng& rng);
+// Writes the window (C × N × 3, N = order.size()) with its robots in `order`
+// to `out` (slot i ← robot order[i]); returns the slot of robot `label`.
+std::int32_t reorder_window(const float* window, int samples, std::span<const int> order, std::int32_t label,
+                            float* out);
+// Every window of `w` in its own random order, drawn from `rng` in window
+// order; labels follow their leader.
+void shuffle_robot_order(WindowSet& w, Rng& rng);
+
 // The windows of the K most recent qualifying flights (flocking loss
 // F ≤ threshold; docs/design.md "One generation, as data", step 6). Flights are added oldest first.
 class TrainingSet {

@@ -1,4 +1,4 @@
-# privflock_nn: the discriminator's layers (PyTorch semantics) and the network.
+# privflock_nn: the discriminator's layers (PyTorch semantics) and the networks.
 add_library(privflock_nn STATIC
   batchnorm2d.cpp
   conv2d.cpp
@@ -7,6 +7,7 @@ add_library(privflock_nn STATIC
   elementwise.cpp
   linear.cpp
   max_pool.cpp
+  set_discriminator.cpp
   sgd.cpp
 )
 target_include_directories(privflock_nn PUBLIC "${PROJECT_SOURCE_DIR}")

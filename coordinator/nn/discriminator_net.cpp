@@ -162,10 +162,15 @@ std::array<const Param<T>*, 8> DiscriminatorNet<T>::parameters() const {
 }
 
 template <class T>
-std::int64_t DiscriminatorNet<T>::parameter_count() const {
-  std::int64_t n = 0;
-  for (const auto* p : parameters()) n += static_cast<std::int64_t>(p->size());
-  return n;
+std::vector<Param<T>*> DiscriminatorNet<T>::parameter_list() {
+  const auto a = parameters();
+  return {a.begin(), a.end()};
+}
+
+template <class T>
+std::vector<const Param<T>*> DiscriminatorNet<T>::parameter_list() const {
+  const auto a = parameters();
+  return {a.begin(), a.end()};
 }
 
 template class DiscriminatorNet<float>;

@@ -22,6 +22,7 @@
 #include "coordinator/nn/elementwise.hpp"
 #include "coordinator/nn/linear.hpp"
 #include "coordinator/nn/max_pool.hpp"
+#include "coordinator/nn/network.hpp"
 #include "coordinator/nn/nn_types.hpp"
 
 namespace privflock::nn {
@@ -39,7 +40,7 @@ struct DiscriminatorShape {
 };
 
 template <class T>
-class DiscriminatorNet {
+class DiscriminatorNet final : public Network<T> {
  public:
   // Throws std::invalid_argument for sizes < 1 or dropout outside [0, 1).
   // Conv and fc parameters are zero until init_default() (or a weights file)
@@ -56,16 +57,21 @@ class DiscriminatorNet {
   // updates batch statistics and dropout draws its mask from `dropout_rng`
   // (nullptr = no dropout). Returns the logits (N × batch, column per window),
   // valid until the next forward call.
-  const T* forward(const T* x, int batch, Mode mode, Rng* dropout_rng = nullptr);
+  const T* forward(const T* x, int batch, Mode mode, Rng* dropout_rng = nullptr) override;
   // dlogits: (N × batch) for the last forward call. Sets every parameter's
   // gradient; if dx is not null writes dL/dx (batch × C × N × 3).
-  void backward(const T* dlogits, T* dx = nullptr);
+  void backward(const T* dlogits, T* dx = nullptr) override;
 
   // Trainable parameters in PyTorch state_dict order: conv.weight, conv.bias,
   // bn.weight, bn.bias, fc1.weight, fc1.bias, fc2.weight, fc2.bias.
   std::array<Param<T>*, 8> parameters();
   std::array<const Param<T>*, 8> parameters() const;
-  std::int64_t parameter_count() const;
+  std::vector<Param<T>*> parameter_list() override;
+  std::vector<const Param<T>*> parameter_list() const override;
+
+  DiscriminatorArchitecture architecture() const override { return DiscriminatorArchitecture::cnn; }
+  int robots() const override { return shape_.robots; }
+  int samples() const override { return shape_.samples; }
 
   BatchNorm2d<T>& batchnorm() { return bn_; }
   const BatchNorm2d<T>& batchnorm() const { return bn_; }

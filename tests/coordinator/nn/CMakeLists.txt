@@ -1,4 +1,4 @@
-# The layers (gradients by finite differences in the double build) and the network.
+# The layers (gradients by finite differences in the double build) and the networks.
 privflock_add_gtest(test_nn
   SOURCES
     test_batchnorm2d.cpp
@@ -8,6 +8,7 @@ privflock_add_gtest(test_nn
     test_elementwise.cpp
     test_linear.cpp
     test_max_pool.cpp
+    test_set_discriminator.cpp
   LIBS privflock_adversary)
 
 # Results do not depend on buffer addresses (global operator new shifted off
