@@ -104,28 +104,46 @@ template <class T>
 const T* SetDiscriminatorNet<T>::forward(const T* x, int batch, Mode mode, Rng* dropout_rng) {
   if (batch < 1) throw std::invalid_argument("SetDiscriminatorNet::forward: batch must be >= 1");
   batch_ = batch;
-  const int N = shape_.robots, C = shape_.samples, H = shape_.hidden, I = shape_.robot_inputs();
+  const int N = shape_.robots, H = shape_.hidden, I = shape_.robot_inputs();
   const std::size_t cols = static_cast<std::size_t>(batch) * N;  // one per robot of each window
   const std::size_t padded = padded_columns(cols);
   const int pc = static_cast<int>(padded);
-  T* m = team_mean_.get(static_cast<std::size_t>(batch) * C * 3);
   T* u = u_.get(padded * I);
   T* a1 = a1_.get(padded * H);
   T* a2 = a2_.get(padded * H);
-  T* g = context_.get(static_cast<std::size_t>(batch) * H);
   T* z = z_.get(padded * 2 * H);
   T* a3 = a3_.get(padded * H);
   T* a4 = a4_.get(padded * H);
   T* logits = logits_.get(padded);
+
+  robot_inputs(x, u);
+  std::fill(u + cols * I, u + padded * I, T(0));
+  enc1_.forward(u, pc, a1);
+  relu_forward(a1, padded * H);
+  enc2_.forward(a1, pc, a2);
+  relu_forward(a2, padded * H);
+  with_team_context(a2, z);
+  std::fill(z + cols * 2 * H, z + padded * 2 * H, T(0));
+  score1_.forward(z, pc, a3);
+  relu_forward(a3, padded * H);
+  dropout_.forward(a3, cols * H, mode, dropout_rng, a4);  // the padding needs no mask
+  std::fill(a4 + cols * H, a4 + padded * H, T(0));
+  score2_.forward(a4, pc, logits);
+  return logits;
+}
+
+// Each window's team mean m(c) per sample (a canonical sum), then each
+// robot's column of u: its positions (row c·3 + a), then its offsets from
+// the team mean (row 3C + c·3 + a).
+template <class T>
+void SetDiscriminatorNet<T>::robot_inputs(const T* x, T* u) {
+  const int N = shape_.robots, C = shape_.samples, I = shape_.robot_inputs();
   T* tmp = sort_.get(static_cast<std::size_t>(N));
   const T inv_n = T(1) / static_cast<T>(N);
-
-  // Team mean per sample, then each robot's inputs: its positions, then its
-  // offsets from the team mean (row c·3 + a, then 3C + c·3 + a).
-  for (int b = 0; b < batch; ++b)
+  for (int b = 0; b < batch_; ++b)
     for (int c = 0; c < C; ++c) {
       const T* frame = x + (static_cast<std::size_t>(b) * C + c) * N * 3;
-      T* mean = m + (static_cast<std::size_t>(b) * C + c) * 3;
+      T mean[3];
       for (int a = 0; a < 3; ++a) {
         for (int n = 0; n < N; ++n) tmp[n] = frame[n * 3 + a];
         mean[a] = canonical_sum(tmp, N) * inv_n;
@@ -138,40 +156,32 @@ const T* SetDiscriminatorNet<T>::forward(const T* x, int batch, Mode mode, Rng* 
         }
       }
     }
+}
 
-  std::fill(u + cols * I, u + padded * I, T(0));
-
-  enc1_.forward(u, pc, a1);
-  relu_forward(a1, padded * H);
-  enc2_.forward(a1, pc, a2);
-  relu_forward(a2, padded * H);
-
-  // Context: each window's mean of its robots' features.
-  for (int b = 0; b < batch; ++b)
+// z's column for robot n of window b: [h_n; g_b], g_b the mean of the
+// window's h (a canonical sum per feature).
+template <class T>
+void SetDiscriminatorNet<T>::with_team_context(const T* h, T* z) {
+  const int N = shape_.robots, H = shape_.hidden;
+  T* tmp = sort_.get(static_cast<std::size_t>(N));
+  const T inv_n = T(1) / static_cast<T>(N);
+  ConstMatrixMap<T> hm(h, H, static_cast<Eigen::Index>(batch_) * N);
+  MatrixMap<T> zm(z, 2 * H, static_cast<Eigen::Index>(batch_) * N);
+  zm.topRows(H) = hm;
+  VectorMap<T> g(context_.get(static_cast<std::size_t>(H)), H);
+  for (int b = 0; b < batch_; ++b) {
     for (int f = 0; f < H; ++f) {
-      for (int n = 0; n < N; ++n) tmp[n] = a2[(static_cast<std::size_t>(b) * N + n) * H + f];
-      g[static_cast<std::size_t>(b) * H + f] = canonical_sum(tmp, N) * inv_n;
+      for (int n = 0; n < N; ++n) tmp[n] = hm(f, static_cast<Eigen::Index>(b) * N + n);
+      g[f] = canonical_sum(tmp, N) * inv_n;
     }
-  for (std::size_t j = 0; j < cols; ++j) {
-    const std::size_t b = j / static_cast<std::size_t>(N);
-    std::copy_n(a2 + j * H, H, z + j * 2 * H);
-    std::copy_n(g + b * H, H, z + j * 2 * H + H);
+    zm.bottomRows(H).middleCols(static_cast<Eigen::Index>(b) * N, N).colwise() = g;
   }
-  std::fill(z + cols * 2 * H, z + padded * 2 * H, T(0));
-
-  score1_.forward(z, pc, a3);
-  relu_forward(a3, padded * H);
-  dropout_.forward(a3, cols * H, mode, dropout_rng, a4);  // the padding needs no mask
-  std::fill(a4 + cols * H, a4 + padded * H, T(0));
-  score2_.forward(a4, pc, logits);
-  return logits;
 }
 
 template <class T>
 void SetDiscriminatorNet<T>::backward(const T* dlogits, T* dx) {
-  const int batch = batch_;
-  const int N = shape_.robots, C = shape_.samples, H = shape_.hidden, I = shape_.robot_inputs();
-  const std::size_t cols = static_cast<std::size_t>(batch) * N;
+  const int H = shape_.hidden, I = shape_.robot_inputs();
+  const std::size_t cols = static_cast<std::size_t>(batch_) * shape_.robots;
   const std::size_t padded = padded_columns(cols);
   T* dl = d_logits_.get(padded);
   T* d4 = d_a4_.get(padded * H);
@@ -179,8 +189,6 @@ void SetDiscriminatorNet<T>::backward(const T* dlogits, T* dx) {
   T* dz = d_z_.get(padded * 2 * H);
   T* d2 = d_a2_.get(padded * H);
   T* d1 = d_a1_.get(padded * H);
-  T* dg = d_context_.get(static_cast<std::size_t>(batch) * H);
-  const T inv_n = T(1) / static_cast<T>(N);
 
   // The padding columns get zero gradients, so they add nothing to any parameter's.
   std::copy_n(dlogits, cols, dl);
@@ -190,20 +198,7 @@ void SetDiscriminatorNet<T>::backward(const T* dlogits, T* dx) {
   std::fill(d3 + cols * H, d3 + padded * H, T(0));
   relu_backward(a3_.data(), d3, cols * H);
   score1_.backward(d3, dz);
-  // d h_n = (own part of dz) + (1/N) Σ over the window's robots of (context part).
-  for (int b = 0; b < batch; ++b) {
-    T* s = dg + static_cast<std::size_t>(b) * H;
-    std::fill_n(s, H, T(0));
-    for (int n = 0; n < N; ++n) {
-      const T* ctx = dz + (static_cast<std::size_t>(b) * N + n) * 2 * H + H;
-      for (int f = 0; f < H; ++f) s[f] += ctx[f];
-    }
-    for (int f = 0; f < H; ++f) s[f] *= inv_n;
-    for (int n = 0; n < N; ++n) {
-      const std::size_t j = static_cast<std::size_t>(b) * N + n;
-      for (int f = 0; f < H; ++f) d2[j * H + f] = dz[j * 2 * H + f] + s[f];
-    }
-  }
+  team_context_backward(dz, d2);
   std::fill(d2 + cols * H, d2 + padded * H, T(0));
   relu_backward(a2_.data(), d2, cols * H);
   enc2_.backward(d2, d1);
@@ -215,15 +210,42 @@ void SetDiscriminatorNet<T>::backward(const T* dlogits, T* dx) {
   }
   T* du = d_u_.get(padded * I);
   enc1_.backward(d1, du);
-  // u = [p, p − m] with m the mean over robots: dx = d_pos + d_off − (1/N) Σ_robots d_off.
-  for (int b = 0; b < batch; ++b)
+  robot_inputs_backward(du, dx);
+}
+
+// dh_n = (dz's own part) + (1/N) Σ over the window's robots of dz's context
+// part, the sum in robot order.
+template <class T>
+void SetDiscriminatorNet<T>::team_context_backward(const T* dz, T* dh) {
+  const int N = shape_.robots, H = shape_.hidden;
+  const auto cols = static_cast<Eigen::Index>(batch_) * N;
+  ConstMatrixMap<T> dzm(dz, 2 * H, cols);
+  MatrixMap<T> dhm(dh, H, cols);
+  const T inv_n = T(1) / static_cast<T>(N);
+  VectorMap<T> s(context_.get(static_cast<std::size_t>(H)), H);
+  for (int b = 0; b < batch_; ++b) {
+    const auto first = static_cast<Eigen::Index>(b) * N;
+    s = dzm.col(first).tail(H);
+    for (int n = 1; n < N; ++n) s += dzm.col(first + n).tail(H);
+    s *= inv_n;
+    dhm.middleCols(first, N) = dzm.topRows(H).middleCols(first, N).colwise() + s;
+  }
+}
+
+// u = [p, p − m] with m the mean over robots: dx = d_pos + d_off − (1/N) Σ_robots d_off.
+template <class T>
+void SetDiscriminatorNet<T>::robot_inputs_backward(const T* du, T* dx) const {
+  const int N = shape_.robots, C = shape_.samples, I = shape_.robot_inputs();
+  const T inv_n = T(1) / static_cast<T>(N);
+  for (int b = 0; b < batch_; ++b)
     for (int c = 0; c < C; ++c)
       for (int a = 0; a < 3; ++a) {
+        const T* first = du + static_cast<std::size_t>(b) * N * I;
         T off_sum = 0;
-        for (int n = 0; n < N; ++n) off_sum += du[(static_cast<std::size_t>(b) * N + n) * I + 3 * C + c * 3 + a];
+        for (int n = 0; n < N; ++n) off_sum += first[static_cast<std::size_t>(n) * I + 3 * C + c * 3 + a];
         const T off_mean = off_sum * inv_n;
         for (int n = 0; n < N; ++n) {
-          const T* col = du + (static_cast<std::size_t>(b) * N + n) * I;
+          const T* col = first + static_cast<std::size_t>(n) * I;
           dx[((static_cast<std::size_t>(b) * C + c) * N + n) * 3 + a] = col[c * 3 + a] + col[3 * C + c * 3 + a] - off_mean;
         }
       }

@@ -75,17 +75,23 @@ class SetDiscriminatorNet final : public Network<T> {
   const SetDiscriminatorShape& shape() const { return shape_; }
 
  private:
+  // The steps of forward() and backward() (see the .cpp), for the last batch.
+  void robot_inputs(const T* x, T* u);
+  void with_team_context(const T* h, T* z);
+  void team_context_backward(const T* dz, T* dh);
+  void robot_inputs_backward(const T* du, T* dx) const;
+
   SetDiscriminatorShape shape_;
   Linear<T> enc1_, enc2_, score1_, score2_;
   Dropout<T> dropout_;
   int batch_ = 0;
   // Activations, "features" layout: a column per robot of each window,
   // window-major, then zero columns up to a multiple of 8 (see the .cpp).
-  Buffer<T> team_mean_;  // (B × C × 3): m(c) per window
-  Buffer<T> u_, a1_, a2_, context_, z_, a3_, a4_, logits_;
+  Buffer<T> u_, a1_, a2_, z_, a3_, a4_, logits_;
   // Gradients.
-  Buffer<T> d_logits_, d_a4_, d_a3_, d_z_, d_a2_, d_a1_, d_u_, d_context_;
-  Buffer<T> sort_;  // N values being summed in canonical order
+  Buffer<T> d_logits_, d_a4_, d_a3_, d_z_, d_a2_, d_a1_, d_u_;
+  Buffer<T> sort_;     // N values being summed in canonical order
+  Buffer<T> context_;  // H: one window's team context g, or its gradient
 };
 
 }  // namespace privflock::nn

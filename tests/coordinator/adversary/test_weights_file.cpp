@@ -109,5 +109,90 @@ TEST(OptimizerStateTest, RoundTripContinuesIdentically) {
             std::string::npos);
 }
 
+nn::SetDiscriminatorNet<float> trained_set_net() {
+  TrainerOptions opt;
+  opt.shuffle_robots = true;
+  Discriminator d(nn::SetDiscriminatorShape{}, opt, 17);
+  Rng data(3);
+  std::vector<float> x;
+  std::vector<std::int32_t> y;
+  test::synthetic_windows(70, 9, 11, data, x, y);
+  d.train_epoch(x, y);
+  return std::move(d.set_network());
+}
+
+// Set-network weights file: write → read (by type or by the file's
+// architecture) gives identical parameters and bytes; the magic says "set".
+TEST(WeightsFileTest, SetNetworkRoundTripIsExact) {
+  test::TempDir dir("set_weights_roundtrip");
+  const auto net = trained_set_net();
+  save_weights(net, dir.file("w.bin"));
+  const std::string bytes = read_file_bytes(dir.file("w.bin"));
+  EXPECT_EQ(bytes.substr(0, 8), "PFLKDSET");
+  EXPECT_EQ(weights_architecture(bytes, "w.bin"), DiscriminatorArchitecture::set);
+  const auto any = load_any_weights(dir.file("w.bin"));
+  ASSERT_EQ(any->architecture(), DiscriminatorArchitecture::set);
+  const auto& back = static_cast<const nn::SetDiscriminatorNet<float>&>(*any);
+  EXPECT_TRUE(back.shape() == net.shape());
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(back.parameters()[i]->value, net.parameters()[i]->value);
+  EXPECT_EQ(encode_weights(back), bytes);
+  nn::SetDiscriminatorNet<float> into(nn::SetDiscriminatorShape{});
+  load_weights_into(into, dir.file("w.bin"));
+  EXPECT_EQ(encode_weights(into), bytes);
+  // The CNN loads by its architecture too.
+  const auto cnn = trained_net();
+  const auto cnn_any = decode_any_weights(encode_weights(cnn), "c.bin");
+  EXPECT_EQ(cnn_any->architecture(), DiscriminatorArchitecture::cnn);
+  EXPECT_EQ(encode_weights(*cnn_any), encode_weights(cnn));
+}
+
+// A file of the other architecture is refused naming both; shapes are checked
+// as for the CNN; the target is untouched.
+TEST(WeightsFileTest, ArchitectureMismatchNamesBoth) {
+  const std::string set_bytes = encode_weights(trained_set_net());
+  const std::string cnn_bytes = encode_weights(trained_net());
+  nn::DiscriminatorNet<float> cnn(nn::DiscriminatorShape{});
+  const auto before = cnn.parameters()[0]->value;
+  auto msg = error_of([&] { decode_weights_into(cnn, set_bytes, "w.bin"); });
+  EXPECT_NE(msg.find("w.bin: weights are for the set network but the network is the cnn network"), std::string::npos)
+      << msg;
+  EXPECT_EQ(cnn.parameters()[0]->value, before);
+  EXPECT_NE(error_of([&] { decode_weights(set_bytes, "w.bin"); }).find("not the cnn network"), std::string::npos);
+  nn::SetDiscriminatorNet<float> set(nn::SetDiscriminatorShape{});
+  msg = error_of([&] { decode_weights_into(set, cnn_bytes, "w.bin"); });
+  EXPECT_NE(msg.find("weights are for the cnn network but the network is the set network"), std::string::npos)
+      << msg;
+  nn::SetDiscriminatorNet<float> narrow(nn::SetDiscriminatorShape{.hidden = 32});
+  msg = error_of([&] { decode_weights_into(narrow, set_bytes, "w.bin"); });
+  EXPECT_NE(msg.find("N=9 C=11 hidden=64"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("N=9 C=11 hidden=32"), std::string::npos) << msg;
+  std::string magic = set_bytes;
+  magic[0] = 'X';
+  EXPECT_NE(error_of([&] { decode_any_weights(magic, "w.bin"); }).find("w.bin"), std::string::npos);
+}
+
+// Set-network optimiser state round-trips (header N, C, H, steps); training continues identically.
+TEST(OptimizerStateTest, SetNetworkRoundTripContinuesIdentically) {
+  Rng data(4);
+  std::vector<float> x;
+  std::vector<std::int32_t> y;
+  test::synthetic_windows(100, 9, 11, data, x, y);
+  TrainerOptions opt;
+  opt.shuffle_robots = true;
+  Discriminator a(nn::SetDiscriminatorShape{}, opt, 2);
+  a.train_epoch(x, y);
+  const std::string w = encode_weights(a.model()), m = encode_optimizer_state(a.optimizer(), a.model());
+  Discriminator b(decode_any_weights(w, "w"), opt, 2);
+  decode_optimizer_state(b.optimizer(), b.model(), m, "m");
+  b.rng() = a.rng();
+  a.train_epoch(x, y);
+  b.train_epoch(x, y);
+  for (int i = 0; i < 8; ++i)
+    EXPECT_EQ(a.set_network().parameters()[i]->value, b.set_network().parameters()[i]->value);
+  Discriminator c(nn::DiscriminatorShape{}, opt, 2);
+  EXPECT_NE(error_of([&] { decode_optimizer_state(c.optimizer(), c.model(), m, "m"); }).find("does not match"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace privflock

@@ -14,9 +14,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <tuple>
 #include <vector>
 
 #include "coordinator/nn/discriminator_net.hpp"
+#include "coordinator/nn/set_discriminator.hpp"
 #include "coordinator/adversary/trainer.hpp"
 #include "tests/coordinator/disc_test_util.hpp"
 
@@ -166,6 +168,75 @@ TEST(AlignmentIndependenceTest, SmallNetworkIsBitIdenticalAtEveryOffset) {
   s.channels = 7;
   s.hidden = 11;
   check_all_offsets(s, 41, 9);
+}
+
+}  // namespace
+}  // namespace privflock
+
+namespace privflock {
+namespace {
+
+// The set network: two epochs of training, eval logits (batch 1 too) and a
+// double forward/backward, at every offset.
+Outcome run_set(const nn::SetDiscriminatorShape& shape, int windows, int batch, std::size_t offset) {
+  g_offset = offset;
+  Outcome o;
+  {
+    Rng data(7);
+    std::vector<float> x;
+    std::vector<std::int32_t> y;
+    test::synthetic_windows(windows, shape.robots, shape.samples, data, x, y);
+    TrainerOptions opt;
+    opt.batch_size = batch;
+    opt.shuffle_robots = true;
+    Discriminator d(shape, opt, 5);
+    for (int e = 0; e < 2; ++e) o.loss += d.train_epoch(x, y).mean_loss;
+    for (const auto* p : d.set_network().parameters()) o.values.push_back({p->value.begin(), p->value.end()});
+    for (const auto& m : d.optimizer().momentum_buffers()) o.momenta.push_back({m.begin(), m.end()});
+    std::vector<float> z;
+    d.logits(x, z);
+    o.logits.assign(z.begin(), z.end());
+    const std::size_t per = static_cast<std::size_t>(shape.input_size());
+    d.logits(std::span<const float>(x.data(), per), z);
+    o.logits_one.assign(z.begin(), z.end());
+
+    nn::SetDiscriminatorNet<double> net(shape);
+    Rng init(3);
+    net.init_default(init);
+    std::vector<double> xd(x.begin(), x.end());
+    const int b = std::min(windows, batch);
+    const double* logits = net.forward(xd.data(), b, nn::Mode::eval);
+    std::vector<double> g(static_cast<std::size_t>(b) * shape.robots);
+    for (std::size_t i = 0; i < g.size(); ++i) g[i] = logits[i] * 0.01 + static_cast<double>(i % 7);
+    std::vector<double> dx(xd.size());
+    net.backward(g.data(), dx.data());
+    for (const auto* p : net.parameters()) o.grads.insert(o.grads.end(), p->grad.begin(), p->grad.end());
+    o.grads.insert(o.grads.end(), dx.begin(), dx.begin() + static_cast<std::ptrdiff_t>(per * b));
+  }
+  g_offset = 0;
+  return o;
+}
+
+// The set network (reference and small sizes) is bit-identical at every offset.
+TEST(AlignmentIndependenceTest, SetNetworkIsBitIdenticalAtEveryOffset) {
+  nn::SetDiscriminatorShape small;
+  small.robots = 5;
+  small.samples = 3;
+  small.hidden = 7;
+  for (const auto& [shape, windows, batch] : {std::tuple{nn::SetDiscriminatorShape{}, 150, 64}, std::tuple{small, 41, 9}}) {
+    const Outcome ref = run_set(shape, windows, batch, 0);
+    for (std::size_t offset : {16, 32, 48}) {
+      const Outcome o = run_set(shape, windows, batch, offset);
+      EXPECT_EQ(o.loss, ref.loss) << "offset " << offset;
+      for (std::size_t i = 0; i < ref.values.size(); ++i) {
+        expect_bits(o.values[i], ref.values[i], "parameter", offset);
+        expect_bits(o.momenta[i], ref.momenta[i], "momentum", offset);
+      }
+      expect_bits(o.logits, ref.logits, "logits", offset);
+      expect_bits(o.logits_one, ref.logits_one, "batch-1 logits", offset);
+      expect_bits(o.grads, ref.grads, "double gradients", offset);
+    }
+  }
 }
 
 }  // namespace
