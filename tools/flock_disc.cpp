@@ -2,13 +2,17 @@
 //
 //   flock-disc info WEIGHTS
 //   flock-disc predict WEIGHTS WINDOWS.npy
-//   flock-disc train [--weights IN] --windows X.npy --labels Y.npy --epochs E
-//                    [--batch B] [--lr LR] [--momentum M] [--weight-decay WD]
-//                    [--grad-clip G] [--seed S] [--no-shuffle] [--no-dropout] --out OUT
-//   flock-disc init --robots N --samples C [--seed S] --out OUT
+//   flock-disc train [--weights IN | --architecture cnn|set] --windows X.npy
+//                    --labels Y.npy --epochs E [--batch B] [--lr LR] [--momentum M]
+//                    [--weight-decay WD] [--grad-clip G] [--seed S] [--no-shuffle]
+//                    [--no-dropout] [--shuffle-robots] --out OUT
+//   flock-disc init --robots N --samples C [--architecture cnn|set] [--seed S] --out OUT
 //   flock-disc collect --experiment FILE --flights K [--hand-tuned]
 //                      --out-windows X.npy --out-labels Y.npy
 //
+// Weights files of either architecture (cnn, the paper's; set, the
+// permutation-equivariant network) are read by their magic; train and init
+// make a fresh network of --architecture (default cnn).
 // Windows are float32 .npy arrays (S × C × N × 3), labels int32 (S). Output is
 // JSON on stdout (one object, or one line per epoch for train). Exit status:
 // 0 ok; 1 a runtime failure (bad file, I/O); 2 a bad command line.
@@ -19,6 +23,7 @@
 #include <exception>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,38 +49,55 @@ void check_windows(const NpyArray<float>& x, const std::string& path) {
     throw FileFormatError(path + ": windows must have shape [S, C, N, 3], got " + shape_string(x.shape));
 }
 
+// The architecture-specific part of `info`.
+json shape_info(const nn::Network<float>& net) {
+  if (net.architecture() == DiscriminatorArchitecture::set)
+    return {{"hidden", static_cast<const nn::SetDiscriminatorNet<float>&>(net).shape().hidden}};
+  const auto& cnn = static_cast<const nn::DiscriminatorNet<float>&>(net);
+  return {{"channels", cnn.shape().channels},
+          {"hidden", cnn.shape().hidden},
+          {"num_batches_tracked", cnn.batchnorm().num_batches_tracked()}};
+}
+
 int cmd_info(const std::string& path) {
-  const TensorFile f = decode_tensor_file(read_file_bytes(path), {'P', 'F', 'L', 'K', 'D', 'I', 'S', 'C'}, path);
-  const auto net = load_weights(path);
+  const std::string bytes = read_file_bytes(path);
+  const auto arch = weights_architecture(bytes, path);
+  const TensorFile f = decode_tensor_file(
+      bytes, arch == DiscriminatorArchitecture::set ? kSetWeightsMagic : kCnnWeightsMagic, path);
+  const auto net = decode_any_weights(bytes, path);
   json tensors = json::array();
   for (const auto& t : f.tensors)
     tensors.push_back({{"name", t.name}, {"dtype", to_string(t.dtype)}, {"shape", t.shape}});
-  const auto& s = net.shape();
   json out = {{"file", path},
+              {"architecture", to_string(arch)},
               {"version", f.version},
-              {"robots", s.robots},
-              {"samples", s.samples},
-              {"channels", s.channels},
-              {"hidden", s.hidden},
-              {"parameters", net.parameter_count()},
-              {"num_batches_tracked", net.batchnorm().num_batches_tracked()},
-              {"tensors", tensors}};
+              {"robots", net->robots()},
+              {"samples", net->samples()},
+              {"parameters", net->parameter_count()}};
+  out.update(shape_info(*net));
+  out["tensors"] = tensors;
   std::cout << out.dump(2) << "\n";
   return 0;
 }
 
+// The windows' C and N must be the network's.
+void check_fits(const NpyArray<float>& x, const std::string& windows, const nn::Network<float>& net,
+                const std::string& weights) {
+  if (x.shape[1] != net.samples() || x.shape[2] != net.robots())
+    throw FileFormatError(windows + ": windows are C=" + std::to_string(x.shape[1]) + " N=" +
+                          std::to_string(x.shape[2]) + " but " + weights + " expects C=" +
+                          std::to_string(net.samples()) + " N=" + std::to_string(net.robots()));
+}
+
 int cmd_predict(const std::string& weights, const std::string& windows) {
-  auto net = load_weights(weights);
+  auto net = load_any_weights(weights);
   const auto x = read_npy_f32(windows);
   check_windows(x, windows);
-  if (x.shape[1] != net.shape().samples || x.shape[2] != net.shape().robots)
-    throw FileFormatError(windows + ": windows are C=" + std::to_string(x.shape[1]) + " N=" +
-                          std::to_string(x.shape[2]) + " but the weights expect C=" +
-                          std::to_string(net.shape().samples) + " N=" + std::to_string(net.shape().robots));
+  check_fits(x, windows, *net, weights);
+  const int N = net->robots();
   Discriminator d(std::move(net), TrainerOptions{}, 0);
   std::vector<float> z;
   d.logits(x.data, z);
-  const int N = d.network().shape().robots;
   const int S = static_cast<int>(x.shape[0]);
   // Hand-written so every float prints with max_digits10 (9) significant digits.
   std::string out = "{\"windows\": " + std::to_string(S) + ", \"robots\": " + std::to_string(N) + ", \"logits\": [";
@@ -94,22 +116,34 @@ int cmd_predict(const std::string& weights, const std::string& windows) {
   return 0;
 }
 
+// A fresh discriminator of `architecture` with the default sizes, initialised
+// from `seed` (the same as the coordinator's for that seed).
+std::unique_ptr<Discriminator> fresh_discriminator(const std::string& architecture, int robots, int samples,
+                                                   double dropout, const TrainerOptions& opt, std::uint64_t seed) {
+  if (from_string<DiscriminatorArchitecture>(architecture, "--architecture") == DiscriminatorArchitecture::set) {
+    nn::SetDiscriminatorShape shape;
+    shape.robots = robots;
+    shape.samples = samples;
+    shape.dropout = dropout;
+    return std::make_unique<Discriminator>(shape, opt, seed);
+  }
+  nn::DiscriminatorShape shape;
+  shape.robots = robots;
+  shape.samples = samples;
+  shape.dropout = dropout;
+  return std::make_unique<Discriminator>(shape, opt, seed);
+}
+
 struct TrainArgs {
-  std::string weights, windows, labels, out;
+  std::string weights, windows, labels, out, architecture;  // architecture "" = cnn, or the file's
   int epochs = 1;
   int batch = 64;
   double lr = 0.025, momentum = 0.9, weight_decay = 3e-4, grad_clip = 5.0, dropout = 0.5;
   std::uint64_t seed = 1;
-  bool no_shuffle = false, no_dropout = false;
+  bool no_shuffle = false, no_dropout = false, shuffle_robots = false;
 };
 
-int cmd_train(const TrainArgs& a) {
-  const auto x = read_npy_f32(a.windows);
-  check_windows(x, a.windows);
-  const auto y = read_npy_i32(a.labels);
-  if (y.shape.size() != 1 || y.shape[0] != x.shape[0])
-    throw FileFormatError(a.labels + ": labels must have shape [" + std::to_string(x.shape[0]) + "], got " +
-                          shape_string(y.shape));
+TrainerOptions trainer_options(const TrainArgs& a) {
   TrainerOptions opt;
   opt.sgd.learning_rate = a.lr;
   opt.sgd.momentum = a.momentum;
@@ -118,41 +152,65 @@ int cmd_train(const TrainArgs& a) {
   opt.batch_size = a.batch;
   opt.shuffle = !a.no_shuffle;
   opt.dropout = !a.no_dropout;
-  nn::DiscriminatorShape shape;
-  shape.samples = static_cast<int>(x.shape[1]);
-  shape.robots = static_cast<int>(x.shape[2]);
-  shape.dropout = a.dropout;
-  std::unique_ptr<Discriminator> d;
-  if (a.weights.empty()) {
-    d = std::make_unique<Discriminator>(shape, opt, a.seed);
-  } else {
-    auto net = load_weights(a.weights, a.dropout);
-    if (net.shape().samples != shape.samples || net.shape().robots != shape.robots)
-      throw FileFormatError(a.windows + ": windows are C=" + std::to_string(shape.samples) + " N=" +
-                            std::to_string(shape.robots) + " but " + a.weights + " expects C=" +
-                            std::to_string(net.shape().samples) + " N=" + std::to_string(net.shape().robots));
-    d = std::make_unique<Discriminator>(std::move(net), opt, a.seed);
-  }
+  opt.shuffle_robots = a.shuffle_robots;
+  return opt;
+}
+
+// The discriminator `train` starts from: --weights (whose architecture must
+// be --architecture's, if given), else a fresh one.
+std::unique_ptr<Discriminator> starting_discriminator(const TrainArgs& a, const NpyArray<float>& x) {
+  const TrainerOptions opt = trainer_options(a);
+  const int samples = static_cast<int>(x.shape[1]), robots = static_cast<int>(x.shape[2]);
+  if (a.weights.empty())
+    return fresh_discriminator(a.architecture.empty() ? "cnn" : a.architecture, robots, samples, a.dropout, opt,
+                               a.seed);
+  auto net = load_any_weights(a.weights, a.dropout);
+  if (!a.architecture.empty() &&
+      net->architecture() != from_string<DiscriminatorArchitecture>(a.architecture, "--architecture"))
+    throw ConfigError("--architecture " + a.architecture + " but " + a.weights + " holds the " +
+                      to_string(net->architecture()) + " network");
+  check_fits(x, a.windows, *net, a.weights);
+  return std::make_unique<Discriminator>(std::move(net), opt, a.seed);
+}
+
+int cmd_train(const TrainArgs& a) {
+  const auto x = read_npy_f32(a.windows);
+  check_windows(x, a.windows);
+  const auto y = read_npy_i32(a.labels);
+  if (y.shape.size() != 1 || y.shape[0] != x.shape[0])
+    throw FileFormatError(a.labels + ": labels must have shape [" + std::to_string(x.shape[0]) + "], got " +
+                          shape_string(y.shape));
+  const auto d = starting_discriminator(a, x);
+  const int robots = d->model().robots();
   for (auto label : y.data)
-    if (label < 0 || label >= shape.robots)
-      throw FileFormatError(a.labels + ": label " + std::to_string(label) + " not in [0, " +
-                            std::to_string(shape.robots) + ")");
+    if (label < 0 || label >= robots)
+      throw FileFormatError(a.labels + ": label " + std::to_string(label) + " not in [0, " + std::to_string(robots) +
+                            ")");
   for (int e = 0; e < a.epochs; ++e) {
     const auto st = d->train_epoch(x.data, y.data);
     std::cout << json{{"epoch", e}, {"loss", st.mean_loss}, {"accuracy", st.accuracy}, {"windows", st.windows}}.dump()
               << std::endl;
   }
-  save_weights(d->network(), a.out);
+  save_weights(d->model(), a.out);
   return 0;
 }
 
-int cmd_init(int robots, int samples, std::uint64_t seed, const std::string& out) {
-  nn::DiscriminatorShape shape;
-  shape.robots = robots;
-  shape.samples = samples;
-  Discriminator d(shape, TrainerOptions{}, seed);  // the same initialisation as `train` without --weights
-  save_weights(d.network(), out);
-  std::cout << json{{"out", out}, {"robots", robots}, {"samples", samples}, {"parameters", d.network().parameter_count()}}.dump()
+struct InitArgs {
+  int robots = 9, samples = 11;
+  std::uint64_t seed = 1;
+  std::string architecture = "cnn", out;
+};
+
+int cmd_init(const InitArgs& a) {
+  // The same initialisation as `train` without --weights.
+  const auto d = fresh_discriminator(a.architecture, a.robots, a.samples, 0.5, TrainerOptions{}, a.seed);
+  save_weights(d->model(), a.out);
+  std::cout << json{{"out", a.out},
+                    {"architecture", a.architecture},
+                    {"robots", a.robots},
+                    {"samples", a.samples},
+                    {"parameters", d->model().parameter_count()}}
+                   .dump()
             << "\n";
   return 0;
 }
@@ -227,24 +285,11 @@ int cmd_collect(const CollectArgs& a) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"flock-disc: inspect, run, train and initialise privflock discriminator weights"};
-  app.require_subcommand(1);
-
-  std::string info_path;
-  auto* info = app.add_subcommand("info", "Print a weights file's shapes and parameter count as JSON");
-  info->add_option("WEIGHTS", info_path, "Weights file")->required();
-
-  std::string pred_weights, pred_windows;
-  auto* predict = app.add_subcommand("predict", "Print eval-mode logits of every window as JSON");
-  predict->add_option("WEIGHTS", pred_weights, "Weights file")->required();
-  predict->add_option("WINDOWS", pred_windows, "float32 .npy, shape [S, C, N, 3]")->required();
-
-  TrainArgs ta;
-  auto* train = app.add_subcommand("train", "Train on windows and labels; prints loss/accuracy per epoch");
+void add_train(CLI::App& app, TrainArgs& ta, CLI::App*& train) {
+  train = app.add_subcommand("train", "Train on windows and labels; prints loss/accuracy per epoch");
   train->add_option("--weights", ta.weights, "Start from this weights file (default: fresh init from --seed)");
+  train->add_option("--architecture", ta.architecture, "Network of a fresh start: cnn (default) or set")
+      ->check(CLI::IsMember({"cnn", "set"}));
   train->add_option("--windows", ta.windows, "float32 .npy, shape [S, C, N, 3]")->required();
   train->add_option("--labels", ta.labels, "int32 .npy, shape [S], leader ids")->required();
   train->add_option("--epochs", ta.epochs, "Epochs")->required()->check(CLI::Range(0, 1000000));
@@ -257,32 +302,59 @@ int main(int argc, char** argv) {
   train->add_option("--seed", ta.seed, "Seed for initialisation, shuffling and dropout");
   train->add_flag("--no-shuffle", ta.no_shuffle, "Keep the windows in file order");
   train->add_flag("--no-dropout", ta.no_dropout, "Disable dropout");
+  train->add_flag("--shuffle-robots", ta.shuffle_robots,
+                  "Every window's robots in a fresh random order each epoch, labels following");
   train->add_option("--out", ta.out, "Output weights file")->required();
+}
 
-  int robots = 9, samples = 11;
-  std::uint64_t init_seed = 1;
-  std::string init_out;
-  auto* init = app.add_subcommand("init", "Write freshly initialised weights (PyTorch defaults)");
-  init->add_option("--robots", robots, "N")->required()->check(CLI::Range(2, 1000));
-  init->add_option("--samples", samples, "C, samples per window")->required()->check(CLI::Range(1, 100000));
-  init->add_option("--seed", init_seed, "Seed");
-  init->add_option("--out", init_out, "Output weights file")->required();
+void add_init(CLI::App& app, InitArgs& ia, CLI::App*& init) {
+  init = app.add_subcommand("init", "Write freshly initialised weights (PyTorch defaults)");
+  init->add_option("--robots", ia.robots, "N")->required()->check(CLI::Range(2, 1000));
+  init->add_option("--samples", ia.samples, "C, samples per window")->required()->check(CLI::Range(1, 100000));
+  init->add_option("--architecture", ia.architecture, "cnn (default) or set")->check(CLI::IsMember({"cnn", "set"}));
+  init->add_option("--seed", ia.seed, "Seed");
+  init->add_option("--out", ia.out, "Output weights file")->required();
+}
 
-  CollectArgs ca;
-  auto* collect = app.add_subcommand("collect", "Simulate flights and write their windows and labels as .npy");
+void add_collect(CLI::App& app, CollectArgs& ca, CLI::App*& collect) {
+  collect = app.add_subcommand("collect", "Simulate flights and write their windows and labels as .npy");
   collect->add_option("--experiment", ca.experiment, "Experiment JSON")->required();
   collect->add_option("--flights", ca.flights, "Number of flights")->required()->check(CLI::Range(1, 1000000));
   collect->add_flag("--hand-tuned", ca.hand_tuned, "Fly the paper's hand-tuned controller (random leader position)");
   collect->add_option("--out-windows", ca.out_windows, "Output windows .npy")->required();
   collect->add_option("--out-labels", ca.out_labels, "Output labels .npy")->required();
   collect->add_option("--threads", ca.threads, "Flights in parallel (default: one per core)")->check(CLI::Range(0, 4096));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flock-disc: inspect, run, train and initialise privflock discriminator weights"};
+  app.require_subcommand(1);
+
+  std::string info_path;
+  auto* info = app.add_subcommand("info", "Print a weights file's architecture, shapes and parameter count as JSON");
+  info->add_option("WEIGHTS", info_path, "Weights file")->required();
+
+  std::string pred_weights, pred_windows;
+  auto* predict = app.add_subcommand("predict", "Print eval-mode logits of every window as JSON");
+  predict->add_option("WEIGHTS", pred_weights, "Weights file (either architecture)")->required();
+  predict->add_option("WINDOWS", pred_windows, "float32 .npy, shape [S, C, N, 3]")->required();
+
+  TrainArgs ta;
+  InitArgs ia;
+  CollectArgs ca;
+  CLI::App *train = nullptr, *init = nullptr, *collect = nullptr;
+  add_train(app, ta, train);
+  add_init(app, ia, init);
+  add_collect(app, ca, collect);
 
   if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
   try {
     if (*info) return cmd_info(info_path);
     if (*predict) return cmd_predict(pred_weights, pred_windows);
     if (*train) return cmd_train(ta);
-    if (*init) return cmd_init(robots, samples, init_seed, init_out);
+    if (*init) return cmd_init(ia);
     if (*collect) return cmd_collect(ca);
   } catch (const ConfigError& e) {
     std::cerr << "flock-disc: " << e.what() << "\n";

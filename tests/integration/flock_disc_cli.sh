@@ -29,6 +29,24 @@ grep -q "parameter" "$w/info.json" || fail "info: $(cat "$w/info.json")"
 n=$(/usr/bin/python3 -c "import json; d=json.load(open('$w/pred.json')); d=d.get('logits', d); print(len(d))")
 [ "$n" = "$windows" ] || fail "predict gave $n rows for $windows windows"
 
+# The set network: trained reproducibly, its file says so, predict reads the
+# architecture from the file; a --weights file of another architecture is a bad command line.
+"$bin" train --architecture set --shuffle-robots --windows "$w/x.npy" --labels "$w/y.npy" --epochs 2 --seed 4 \
+  --out "$w/s.bin" > "$w/train_set.log" 2>&1 || fail "train set: $(tail -3 "$w/train_set.log")"
+"$bin" train --architecture set --shuffle-robots --windows "$w/x.npy" --labels "$w/y.npy" --epochs 2 --seed 4 \
+  --out "$w/s2.bin" > /dev/null 2>&1
+cmp -s "$w/s.bin" "$w/s2.bin" || fail "set network: same seed, same data gave different weights"
+"$bin" info "$w/s.bin" | grep -q '"architecture": "set"' || fail "info does not name the set architecture"
+"$bin" info "$w/a.bin" | grep -q '"architecture": "cnn"' || fail "info does not name the cnn architecture"
+"$bin" predict "$w/s.bin" "$w/x.npy" > "$w/pred_set.json" || fail "predict with set weights"
+"$bin" train --weights "$w/s.bin" --windows "$w/x.npy" --labels "$w/y.npy" --epochs 1 --out "$w/s3.bin" > /dev/null 2>&1 \
+  || fail "continue training set weights"
+set +e; "$bin" train --weights "$w/s.bin" --architecture cnn --windows "$w/x.npy" --labels "$w/y.npy" --epochs 1 \
+  --out "$w/bad.bin" > "$w/err" 2>&1; rc=$?; set -e
+[ "$rc" -eq 2 ] && grep -q "architecture" "$w/err" || fail "architecture mismatch: exit $rc, $(cat "$w/err")"
+"$bin" init --robots 9 --samples 11 --architecture set --out "$w/i.bin" | grep -q '"parameters":16769' \
+  || fail "init --architecture set"
+
 # Damaged inputs: clear error, non-zero exit, no crash (exit codes >= 128 are signals).
 head -c 100 "$w/a.bin" > "$w/trunc.bin"
 set +e; "$bin" info "$w/trunc.bin" > "$w/err" 2>&1; rc=$?; set -e
