@@ -5,9 +5,13 @@
 add_test(NAME coordinator_resume
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_resume.sh $<TARGET_FILE:flock-coordinator>
           ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
+# The same with the set network as adversary and shuffled observation order.
+add_test(NAME coordinator_resume_set
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_resume.sh $<TARGET_FILE:flock-coordinator>
+          ${PROJECT_SOURCE_DIR}/tests/data/tiny_set.json)
 add_test(NAME coordinator_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/coordinator_cli.sh $<TARGET_FILE:flock-coordinator>)
-set_tests_properties(coordinator_resume coordinator_cli PROPERTIES TIMEOUT 300)
+set_tests_properties(coordinator_resume coordinator_resume_set coordinator_cli PROPERTIES TIMEOUT 300)
 
 # The cluster: DdsEvaluator against real flock-worker processes. Each test uses
 # its own DDS domain (101..), so ctest -j can run them side by side.

@@ -19,6 +19,9 @@ expect_error 'not valid JSON' '{"name": '
 expect_error 'unknown key "ga.populaton"' '{"ga": {"populaton": 4}}'
 expect_error 'flight.robots must be in [2, 1000], got 1' '{"flight": {"robots": 1}}'
 expect_error 'ga.crossover must be one of' '{"ga": {"crossover": "double"}}'
+expect_error 'discriminator.architecture must be one of "cnn", "set", got "rnn"' '{"discriminator": {"architecture": "rnn"}}'
+expect_error 'discriminator.observation_order must be one of' '{"discriminator": {"observation_order": "random"}}'
+expect_error 'discriminator.set_hidden must be in [1, 4096], got 0' '{"discriminator": {"architecture": "set", "set_hidden": 0}}'
 # A GA setting the GA itself would refuse fails at load time, before the run directory exists.
 expect_error 'ga.population must be even when crossover is "sbx", got 9' '{"ga": {"crossover": "sbx", "population": 9}}'
 
