@@ -171,6 +171,35 @@ TEST(WeightsFileTest, ArchitectureMismatchNamesBoth) {
   EXPECT_NE(error_of([&] { decode_any_weights(magic, "w.bin"); }).find("w.bin"), std::string::npos);
 }
 
+// tests/data/cnn_weights_v1.bin was written by the code before the set network
+// (commit 628cb93: N = 3, C = 2, channels 2, hidden 4, init_default(Rng(42)),
+// BN running mean 0.25 + c, var 1.5 + c, 7 batches). It loads as the CNN with
+// those values, and today's writer produces the same bytes.
+TEST(WeightsFileTest, CnnFileOfTheOldCodeStillLoads) {
+  const std::string path = PRIVFLOCK_SOURCE_DIR "/tests/data/cnn_weights_v1.bin";
+  const std::string old_bytes = read_file_bytes(path);
+  EXPECT_EQ(weights_architecture(old_bytes, path), DiscriminatorArchitecture::cnn);
+  nn::DiscriminatorShape s;
+  s.robots = 3;
+  s.samples = 2;
+  s.channels = 2;
+  s.hidden = 4;
+  nn::DiscriminatorNet<float> want(s);
+  Rng rng(42);
+  want.init_default(rng);
+  for (int c = 0; c < 2; ++c) {
+    want.batchnorm().running_mean()[c] = 0.25f + static_cast<float>(c);
+    want.batchnorm().running_var()[c] = 1.5f + static_cast<float>(c);
+  }
+  want.batchnorm().num_batches_tracked() = 7;
+  const auto loaded = load_weights(path);
+  EXPECT_TRUE(loaded.shape() == s);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(loaded.parameters()[i]->value, want.parameters()[i]->value);
+  EXPECT_EQ(loaded.batchnorm().num_batches_tracked(), 7);
+  EXPECT_EQ(encode_weights(want), old_bytes);
+  EXPECT_EQ(load_any_weights(path)->architecture(), DiscriminatorArchitecture::cnn);
+}
+
 // Set-network optimiser state round-trips (header N, C, H, steps); training continues identically.
 TEST(OptimizerStateTest, SetNetworkRoundTripContinuesIdentically) {
   Rng data(4);
