@@ -8,7 +8,8 @@ import zlib
 
 import numpy as np
 
-WEIGHTS_MAGIC = b"PFLKDISC"
+WEIGHTS_MAGIC = b"PFLKDISC"  # the CNN
+SET_WEIGHTS_MAGIC = b"PFLKDSET"  # the set network: decode(data, magic=SET_WEIGHTS_MAGIC)
 WEIGHTS_VERSION = 1
 _DTYPES = {1: np.dtype("<f4"), 2: np.dtype("<i4"), 3: np.dtype("<i8")}
 _CODES = {np.dtype("<f4"): 1, np.dtype("<i4"): 2, np.dtype("<i8"): 3}
