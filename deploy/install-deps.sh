@@ -21,6 +21,8 @@ packages=(
   iproute2 util-linux tmux procps jq
   # weights importer, PyTorch comparison test, plots (Debian's python3)
   python3 python3-numpy python3-torch python3-matplotlib
+  # Debian package (make package: dpkg-shlibdeps, fakeroot) and its checks
+  dpkg-dev fakeroot lintian adduser
 )
 
 missing=()

@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <set>
 
 namespace privflock::monitor {
 
@@ -121,38 +123,73 @@ void render_run(const RunEntry& r, const RenderOptions& o, TimePoint now, std::v
     out.push_back(truncate("  coordinator on " + p.coordinator_host(), w));
 }
 
+// A worker's build in 8 columns: the first 7 hex digits of its commit, "*"
+// after them when the tree was dirty; "?" when the worker did not say
+// (WorkerStatus.build_id: VERSION+COMMIT[-dirty]/ARCH/COMPILER).
+std::string short_build(const std::string& id) {
+  if (id.empty()) return "?";
+  const auto plus = id.find('+');
+  const auto slash = id.find('/');
+  if (plus == std::string::npos || slash == std::string::npos || slash < plus) return id.substr(0, 8);
+  std::string commit = id.substr(plus + 1, slash - plus - 1);
+  const bool dirty = commit.ends_with("-dirty");
+  if (dirty) commit.resize(commit.size() - 6);
+  return commit.substr(0, 7) + (dirty ? "*" : "");
+}
+
 void render_workers(const MonitorState& st, const RenderOptions& o, TimePoint now, std::vector<std::string>& out) {
   const int w = o.width;
-  // Fixed columns: slots 5, busy 4, done 7, fl/s 6, fail 5, heard 6, state 8, plus 8 separators.
-  const int flexible = std::max(12, w - 49);
-  const int name_w = std::max(6, flexible * 11 / 20);
-  const int host_w = std::max(4, flexible - name_w - 1);
-  auto row = [&](const std::string& name, const std::string& host, const std::string& slots, const std::string& busy,
-                 const std::string& done, const std::string& rate, const std::string& fail,
-                 const std::string& heard, const std::string& state) {
-    return truncate(pad(name, name_w) + " " + pad(host, host_w) + " " + pad(slots, 5, true) + " " +
-                        pad(busy, 4, true) + " " + pad(done, 7, true) + " " + pad(rate, 6, true) + " " +
-                        pad(fail, 5, true) + " " + pad(heard, 6, true) + " " + state,
-                    w);
-  };
   std::size_t slots = 0, busy = 0, alive = 0;
-  for (auto& [id, e] : st.workers())
+  std::map<std::string, int> builds;  // build id -> alive workers running it
+  std::set<std::string> listed_builds;  // over every listed worker, lost ones too
+  for (auto& [id, e] : st.workers()) {
+    const std::string b = e.status.build_id().empty() ? "?" : e.status.build_id();
+    listed_builds.insert(b);
     if (e.presence == Presence::alive) {
       ++alive;
       slots += e.status.slots();
       busy += e.status.busy();
+      ++builds[b];
     }
+  }
+  // The BUILD column (8 wide) when there is room for it, and always when the
+  // listed workers run different builds; one build is named above the table.
+  const bool build_column = w >= 100 || listed_builds.size() > 1;
+  // Fixed columns: slots 5, busy 4, done 7, fl/s 6, fail 5, heard 6, state 8, plus 8 separators (+ build 8 and 1).
+  const int flexible = std::max(12, w - 49 - (build_column ? 9 : 0));
+  const int name_w = std::max(6, flexible * 11 / 20);
+  const int host_w = std::max(4, flexible - name_w - 1);
+  auto row = [&](const std::string& name, const std::string& host, const std::string& slots, const std::string& busy,
+                 const std::string& done, const std::string& rate, const std::string& fail,
+                 const std::string& heard, const std::string& build, const std::string& state) {
+    return truncate(pad(name, name_w) + " " + pad(host, host_w) + " " + pad(slots, 5, true) + " " +
+                        pad(busy, 4, true) + " " + pad(done, 7, true) + " " + pad(rate, 6, true) + " " +
+                        pad(fail, 5, true) + " " + pad(heard, 6, true) + " " +
+                        (build_column ? pad(build, 8) + " " : std::string()) + state,
+                    w);
+  };
   out.push_back(truncate("Workers: " + std::to_string(alive) + " alive, " + std::to_string(st.lost_workers()) +
                              " lost, " + std::to_string(busy) + "/" + std::to_string(slots) +
                              " slots busy (lost after " + fmt("%.1f", st.lost_after_s()) + " s silent)",
                          w));
-  out.push_back(row("WORKER", "HOST", "SLOTS", "BUSY", "DONE", "FL/S", "FAIL", "HEARD", "STATE"));
+  if (builds.size() == 1) {
+    out.push_back(truncate("Build: " + builds.begin()->first, w));
+  } else if (builds.size() > 1) {
+    // Flights are bit-identical only on one build (docs/design.md "Determinism"): say so.
+    out.push_back(truncate("! " + std::to_string(builds.size()) +
+                               " different builds (a run is reproducible only on one):",
+                           w));
+    for (auto& [id, n] : builds)
+      out.push_back(truncate("  " + id + "  " + std::to_string(n) + " worker" + (n == 1 ? "" : "s"), w));
+  }
+  out.push_back(row("WORKER", "HOST", "SLOTS", "BUSY", "DONE", "FL/S", "FAIL", "HEARD", "BUILD", "STATE"));
   for (auto& [id, e] : st.workers()) {
     const idl::WorkerStatus& s = e.status;
     std::string state = e.presence == Presence::alive ? to_string(s.state()) : upper(to_string(e.presence));
     out.push_back(row(id, s.host(), std::to_string(s.slots()), std::to_string(s.busy()),
                       std::to_string(s.flights_done()), fmt("%.2f", s.flights_per_s()),
-                      std::to_string(s.flights_failed()), fmt_duration(seconds_between(e.last_heard, now)), state));
+                      std::to_string(s.flights_failed()), fmt_duration(seconds_between(e.last_heard, now)),
+                      short_build(s.build_id()), state));
   }
 }
 
@@ -308,6 +345,7 @@ json snapshot_json(const MonitorState& st, int domain, TimePoint now, const std:
                        {"host", s.host()},
                        {"pid", s.pid()},
                        {"version", s.version()},
+                       {"build_id", s.build_id()},
                        {"slots", s.slots()},
                        {"busy", s.busy()},
                        {"free_slots", s.free_slots()},

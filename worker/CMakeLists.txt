@@ -15,4 +15,3 @@ target_link_libraries(privflock_worker PUBLIC privflock_common Bullet::Bullet)
 # flock-worker: the headless DDS worker process.
 add_executable(flock-worker flock_worker.cpp)
 target_link_libraries(flock-worker PRIVATE privflock_worker privflock_common CLI11::CLI11)
-target_compile_definitions(flock-worker PRIVATE PRIVFLOCK_VERSION="${PROJECT_VERSION}")

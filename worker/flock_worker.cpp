@@ -40,6 +40,7 @@
 #include <privflock_idl/status.h>
 #include <spdlog/spdlog.h>
 
+#include "common/build_info.hpp"
 #include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/dds.hpp"
@@ -306,7 +307,8 @@ class Worker : public fdds::DataReaderListener {
     s.worker_id(id_);
     s.host(host_);
     s.pid(static_cast<std::uint32_t>(getpid()));
-    s.version(PRIVFLOCK_VERSION);
+    s.version(build_info().version);
+    s.build_id(build_id());
     s.slots(static_cast<std::uint32_t>(slots_));
     std::lock_guard lock(status_mutex_);
     s.sequence_number(++status_sequence_);

@@ -144,6 +144,8 @@ TEST(Wire, StatusTypesCdrRoundTrip) {
   s.free_slots(3);
   s.prefetch(2);
   s.accepting(5);
+  s.version("0.1.0");
+  s.build_id("0.1.0+57f6ecf9a1b2-dirty/x86-64-v3/gcc-12.2.0");
   s.state(idl::WORKER_BUSY);
   EXPECT_EQ(cdr_round_trip<idl::WorkerStatusPubSubType>(s), s);
   idl::RunProgress p;

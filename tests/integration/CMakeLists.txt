@@ -57,3 +57,11 @@ set_tests_properties(multihost PROPERTIES TIMEOUT 420 SKIP_RETURN_CODE 77 RUN_SE
 add_test(NAME hostile_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
 set_tests_properties(hostile_input PROPERTIES TIMEOUT 300)
+
+# --version of every binary names the version, the source tree's commit, the
+# arch and the compiler; cmake/GitCommit.cmake alone ("unknown", "-dirty").
+add_test(NAME version_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_cli.sh ${PROJECT_SOURCE_DIR} ${PROJECT_VERSION}
+          $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker> $<TARGET_FILE:flock-monitor>
+          $<TARGET_FILE:flock-sim> $<TARGET_FILE:flock-disc>)
+set_tests_properties(version_cli PROPERTIES TIMEOUT 60)

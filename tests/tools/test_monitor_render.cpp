@@ -85,6 +85,51 @@ TEST(MonitorRender, OtherWidths) {
   }
 }
 
+// The workers' build: one build is named above the table (no column at 80
+// columns); different builds are flagged, listed with their worker counts, and
+// each worker's commit shows in a BUILD column ("*" = dirty tree, "?" = not
+// advertised); the JSON snapshot carries build_id.
+TEST(MonitorRender, WorkerBuilds) {
+  const TimePoint t0{};
+  MonitorState s(3.0);
+  idl::WorkerStatus w;
+  w.slots(2);
+  w.worker_id("w1");
+  w.build_id("0.1.0+57f6ecf9a1b2/x86-64-v3/gcc-12.2.0");
+  s.on_worker_sample(w, "w1", t0);
+  w.worker_id("w2");
+  s.on_worker_sample(w, "w2", t0);
+  RenderOptions o;
+  o.width = 80;
+  std::string text = render_dashboard(s, o, t0);
+  EXPECT_NE(text.find("Build: 0.1.0+57f6ecf9a1b2/x86-64-v3/gcc-12.2.0"), std::string::npos) << text;
+  EXPECT_EQ(text.find("BUILD"), std::string::npos) << text;
+  EXPECT_EQ(text.find("different builds"), std::string::npos) << text;
+  o.width = 120;
+  EXPECT_NE(render_dashboard(s, o, t0).find("BUILD"), std::string::npos);
+
+  w.worker_id("w3");
+  w.build_id("0.1.0+0123456789ab-dirty/baseline/gcc-12.2.0");
+  s.on_worker_sample(w, "w3", t0);
+  w.worker_id("w4");
+  w.build_id("");
+  s.on_worker_sample(w, "w4", t0);
+  o.width = 80;
+  text = render_dashboard(s, o, t0);
+  for (const auto& l : lines_of(text)) EXPECT_LE(display_width(l), 80) << l;
+  EXPECT_NE(text.find("! 3 different builds"), std::string::npos) << text;
+  EXPECT_NE(text.find("  0.1.0+57f6ecf9a1b2/x86-64-v3/gcc-12.2.0  2 workers"), std::string::npos) << text;
+  EXPECT_NE(text.find("  0.1.0+0123456789ab-dirty/baseline/gcc-12.2.0  1 worker"), std::string::npos) << text;
+  EXPECT_NE(text.find("BUILD"), std::string::npos) << text;
+  EXPECT_NE(text.find(" 57f6ecf "), std::string::npos) << text;
+  EXPECT_NE(text.find(" 0123456* "), std::string::npos) << text;
+  EXPECT_NE(text.find(" ?  "), std::string::npos) << text;
+  const auto j = snapshot_json(s, 73, t0);
+  ASSERT_EQ(j["workers"].size(), 4u);
+  EXPECT_EQ(j["workers"][2]["build_id"], "0.1.0+0123456789ab-dirty/baseline/gcc-12.2.0");
+  EXPECT_EQ(j["workers"][3]["build_id"], "");
+}
+
 // An empty domain says so, for runs and workers separately; a --run filter names the run.
 TEST(MonitorRender, NothingYet) {
   MonitorState s;
@@ -154,7 +199,7 @@ TEST(MonitorRender, SnapshotJson) {
   EXPECT_DOUBLE_EQ(r["discriminator_accuracy"].get<double>(), 0.612);
   ASSERT_EQ(j["workers"].size(), 2u);
   auto& w = j["workers"][1];
-  for (const char* k : {"worker_id", "host", "pid", "version", "slots", "busy", "free_slots", "prefetch", "accepting", "flights_done",
+  for (const char* k : {"worker_id", "host", "pid", "version", "build_id", "slots", "busy", "free_slots", "prefetch", "accepting", "flights_done",
                         "flights_failed", "flights_per_s", "state", "sequence_number", "seconds_since_heard",
                         "lost", "presence"})
     EXPECT_TRUE(w.contains(k)) << k;
