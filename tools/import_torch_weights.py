@@ -3,13 +3,20 @@
 (proroklab/private_flocking model.py) into a privflock weights file.
 
     tools/import_torch_weights.py STATE_DICT.pt OUT.weights
+    flock-import-torch-weights STATE_DICT.pt OUT.weights     (installed)
 
 Needs Debian's python3-torch (hence /usr/bin/python3). Prints the shapes.
 """
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# weights_format.py is beside this file in the source tree; installed as
+# PREFIX/bin/flock-import-torch-weights, it is in PREFIX/share/privflock/python.
+_here = os.path.dirname(os.path.realpath(__file__))
+for _d in (_here, os.path.join(_here, os.pardir, "share", "privflock", "python")):
+    if os.path.isfile(os.path.join(_d, "weights_format.py")):
+        sys.path.insert(0, os.path.normpath(_d))
+        break
 import weights_format  # noqa: E402
 
 
