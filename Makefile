@@ -2,12 +2,13 @@
 #   make demo    install dependencies, build, run a small example
 #   make test    install dependencies, build, run every test (private network namespace)
 #   make bench   build and run the benchmarks
+#   make package the Debian package, $(BUILD)/privflock_VERSION_amd64.deb (deploy/README.md)
 #   make test-multihost   the multi-host test (namespace hosts on a private bridge)
 BUILD ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps configure build test test-multihost demo bench clean
+.PHONY: all deps configure build test test-multihost demo bench package clean
 
 all: build
 
@@ -35,3 +36,7 @@ bench: build
 
 clean:
 	rm -rf $(BUILD)
+
+# The Debian package (CPack): $(BUILD)/privflock_VERSION_amd64.deb.
+package: build
+	cmake --build $(BUILD) --target package

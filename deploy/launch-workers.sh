@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Starts (or stops) one flock-worker per host over ssh.
+# Starts (or stops) one flock-worker per host over ssh, and installs the
+# privflock Debian package on every host.
 #
 #   deploy/launch-workers.sh HOSTS_FILE [options]
+#   deploy/launch-workers.sh --deploy build/privflock_VERSION_amd64.deb HOSTS_FILE [options]
 #
 # HOSTS_FILE: one host per line, as ssh names it (host, user@host, an ssh
 # config alias), optionally followed by that host's slot count; '#' starts a
@@ -19,13 +21,23 @@
 #   --lease S              the workers' liveliness lease in seconds (flock-worker --lease)
 #   --worker PATH          flock-worker on the remote hosts (default: flock-worker on their PATH)
 #   --state-dir DIR        remote folder for pid and log files (default: $PRIVFLOCK_STATE_DIR, else ~/.privflock)
-#   --ssh CMD              how to reach a host: CMD HOST 'COMMAND LINE' (default: ssh -o BatchMode=yes
-#                          -o ConnectTimeout=10); tests pass an ip-netns / nsenter shim here
+#   --ssh CMD              how to reach a host: CMD HOST 'COMMAND LINE' (default: $FLOCK_SSH, else
+#                          ssh -o BatchMode=yes -o ConnectTimeout=10); tests pass a stand-in here
+#   --scp CMD              how to copy a file to a host: CMD FILE HOST:PATH (--deploy only; default:
+#                          $FLOCK_SCP, else scp -q -o BatchMode=yes -o ConnectTimeout=10)
+#   --deploy PACKAGE.deb   install the package on every host (copied into the state dir, then
+#                          dpkg -i, as root or through sudo -n; missing dependencies from the host's
+#                          apt sources), then (re)start the worker: a host that already has this
+#                          very package (same version, same flock-worker binary) is left alone and
+#                          only a missing worker is started; after an install a running worker is
+#                          stopped as --stop does and started again on the new binary, and running
+#                          flock-worker@ services are restarted (systemctl try-restart)
 #   --stop                 stop the workers instead (SIGTERM: queued tasks handed back, running flights
 #                          finished; a second SIGTERM after --stop-grace seconds hands those back too,
 #                          SIGKILL after twice that)
 #   --stop-grace S         default 20
-#   --status               only report which hosts run a worker
+#   --status               only report which hosts run a worker, and each host's installed privflock
+#                          (package version and the build id of its flock-worker --version)
 #
 # One worker per host and domain: a host whose worker for the domain is
 # already running is left alone, so running the script again is harmless
@@ -41,8 +53,10 @@ usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; }
 die() { echo "launch-workers: $*" >&2; exit 2; }
 
 hosts_file=""; slots=""; domain="${FLOCK_DOMAIN:-73}"; profile=""; ds=""; lease=""
-worker="flock-worker"; state_dir=""; ssh_cmd="ssh -o BatchMode=yes -o ConnectTimeout=10"
-action=start; grace=20
+worker="flock-worker"; state_dir=""
+ssh_cmd="${FLOCK_SSH:-ssh -o BatchMode=yes -o ConnectTimeout=10}"
+scp_cmd="${FLOCK_SCP:-scp -q -o BatchMode=yes -o ConnectTimeout=10}"
+action=start; grace=20; package=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --slots) slots="${2:?}"; shift 2 ;;
@@ -53,6 +67,8 @@ while [ $# -gt 0 ]; do
     --worker) worker="${2:?}"; shift 2 ;;
     --state-dir) state_dir="${2:?}"; shift 2 ;;
     --ssh) ssh_cmd="${2:?}"; shift 2 ;;
+    --scp) scp_cmd="${2:?}"; shift 2 ;;
+    --deploy) action=deploy; package="${2:?}"; shift 2 ;;
     --stop) action=stop; shift ;;
     --status) action=status; shift ;;
     --stop-grace) grace="${2:?}"; shift 2 ;;
@@ -85,8 +101,8 @@ done < "$hosts_file"
 q() { printf "'%s'" "$(printf '%s' "$1" | sed "s/'/'\\\\''/g")"; }  # quote for the remote sh
 
 # The command line run on one host (POSIX sh). Prints one status line.
-remote_script() {  # remote_script SLOTS
-  local s="$1"
+remote_script() {  # remote_script ACTION SLOTS (ACTION: start, stop, status)
+  local act="$1" s="$2"
   cat <<EOF
 set -u
 dir=$( [ -n "$state_dir" ] && q "$state_dir" || echo '"${PRIVFLOCK_STATE_DIR:-$HOME/.privflock}"' )
@@ -100,9 +116,14 @@ alive() {
   ps -p "\$p" -o args= 2>/dev/null | grep -q flock-worker
 }
 EOF
-  case "$action" in
-    status) cat <<'EOF'
-if alive; then echo "running (pid $p)"; else echo "not running"; exit 1; fi
+  case "$act" in
+    status) cat <<EOF
+v=\$(dpkg-query -W -f='\${Version}' privflock 2>/dev/null) || v=""
+w=\$(command -v $(q "$worker") 2>/dev/null) || w=""
+b=""; [ -z "\$w" ] || b=\$("\$w" --version 2>/dev/null | sed -n 's/^build id: //p')
+if [ -n "\$v" ]; then inst="privflock \$v"; else inst="privflock package not installed"; fi
+[ -z "\$w" ] || inst="\$inst, $worker build \${b:-unknown}"
+if alive; then echo "running (pid \$p); \$inst"; else echo "not running; \$inst"; exit 1; fi
 EOF
       ;;
     start) cat <<EOF
@@ -137,16 +158,110 @@ EOF
   esac
 }
 
+# --deploy: what the package is, read here: its version, the md5 of its
+# usr/bin/flock-worker (how a host is found to have this very build), and
+# that binary's build id when it runs on this machine.
+if [ "$action" = deploy ]; then
+  [ -r "$package" ] || die "cannot read package $package"
+  command -v dpkg-deb > /dev/null || die "--deploy needs dpkg-deb on this machine"
+  pkg_name="$(dpkg-deb -f "$package" Package 2>/dev/null)" || die "$package is not a Debian package"
+  [ "$pkg_name" = privflock ] || die "$package is package '$pkg_name', not privflock"
+  pkg_version="$(dpkg-deb -f "$package" Version)"
+  case "$pkg_version" in ""|*[!A-Za-z0-9.+~:-]*) die "$package: odd version '$pkg_version'" ;; esac
+  pkg_tmp="$(mktemp -d "${TMPDIR:-/tmp}/launch-workers-pkg.XXXXXX")"
+  dpkg-deb -e "$package" "$pkg_tmp/control"
+  pkg_md5="$(sed -n 's|^\([0-9a-f]\{32\}\)  usr/bin/flock-worker$|\1|p' "$pkg_tmp/control/md5sums")"
+  pkg_build=""
+  if [ -n "$pkg_md5" ] && dpkg-deb --fsys-tarfile "$package" | tar -xO ./usr/bin/flock-worker > "$pkg_tmp/w" 2> /dev/null; then
+    chmod +x "$pkg_tmp/w"
+    pkg_build="$("$pkg_tmp/w" --version 2> /dev/null | sed -n 's/^build id: //p')" || true
+  fi
+  rm -rf "$pkg_tmp"
+  [ -n "$pkg_md5" ] || die "$package has no usr/bin/flock-worker"
+  pkg_build="${pkg_build:-unknown}"
+  pkg_file="$(basename "$package")"
+  case "$pkg_file" in *[!A-Za-z0-9._+~-]*) pkg_file="privflock.deb" ;; esac
+fi
+
+# --deploy, step 1 on a host: does it have this package already? Prints
+# "same", or "differs" and what is installed.
+deploy_check_script() {
+  cat <<EOF
+set -u
+dir=$( [ -n "$state_dir" ] && q "$state_dir" || echo '"${PRIVFLOCK_STATE_DIR:-$HOME/.privflock}"' )
+mkdir -p "\$dir" || { echo "FAILED: cannot create \$dir"; exit 1; }
+v=\$(dpkg-query -W -f='\${Version}' privflock 2>/dev/null) || v=""
+w=\$(command -v flock-worker 2>/dev/null) || w=""
+m=""; [ -z "\$w" ] || m=\$(md5sum "\$w" 2>/dev/null | cut -d' ' -f1)
+if [ "\$v" = $(q "$pkg_version") ] && [ "\$m" = $pkg_md5 ]; then echo same; else echo "differs (installed: \${v:-none})"; fi
+EOF
+}
+
+# --deploy, step 2: install the copied package (dpkg -i, then apt-get -f for
+# missing dependencies), restart running flock-worker@ services. One line.
+deploy_install_script() {  # deploy_install_script REMOTE_PATH (relative: to the remote home)
+  cat <<EOF
+set -u
+deb=$(q "$1")
+case "\$deb" in /*) ;; *) deb="\$HOME/\$deb" ;; esac
+if [ "\$(id -u)" = 0 ]; then su=""; elif command -v sudo > /dev/null 2>&1; then su="sudo -n"; else
+  rm -f "\$deb"; echo "FAILED: not root, and no sudo to install with"; exit 1; fi
+log="\$deb.log"
+if ! \$su env DEBIAN_FRONTEND=noninteractive dpkg -i "\$deb" > "\$log" 2>&1; then
+  \$su env DEBIAN_FRONTEND=noninteractive apt-get install -f -y -q --no-install-recommends >> "\$log" 2>&1 || true
+fi
+rm -f "\$deb"
+v=\$(dpkg-query -W -f='\${Version} \${Status}' privflock 2>/dev/null) || v=""
+if [ "\$v" != $(q "$pkg_version install ok installed") ]; then
+  echo "FAILED: privflock $pkg_version is not installed (dpkg: \${v:-nothing}); \$log ends with:"
+  tail -n 5 "\$log" | sed 's/^/    /'; exit 1
+fi
+rm -f "\$log"
+if [ -d /run/systemd/system ] && command -v systemctl > /dev/null 2>&1; then
+  \$su systemctl try-restart 'flock-worker@*.service' > /dev/null 2>&1 || true
+fi
+echo "installed privflock $pkg_version"
+EOF
+}
+
+# --deploy on one host: check, copy, install, then stop the worker this script
+# started (it runs the old binary) and start it again. Prints the host's line.
+deploy_host() {  # deploy_host INDEX
+  local i="$1" h="${hosts[$1]}" out rc=0 remote_deb done_what
+  out="$("${ssh_argv[@]}" "$h" "$(deploy_check_script)" 2>&1 < /dev/null)" || rc=$?
+  [ $rc -eq 0 ] || { echo "FAILED (exit $rc): ${out:-no answer}"; return 1; }
+  done_what="already installed privflock $pkg_version (build $pkg_build), left alone"
+  if [ "$out" != same ]; then
+    remote_deb="$( [ -n "$state_dir" ] && echo "$state_dir" || echo .privflock )/$pkg_file"
+    out="$("${scp_argv[@]}" "$package" "$h:$remote_deb" 2>&1 < /dev/null)" || rc=$?
+    [ $rc -eq 0 ] || { echo "FAILED: copying $pkg_file (exit $rc): $out"; return 1; }
+    out="$("${ssh_argv[@]}" "$h" "$(deploy_install_script "$remote_deb")" 2>&1 < /dev/null)" || rc=$?
+    [ $rc -eq 0 ] || { case "$out" in FAILED*) echo "$out" ;; *) echo "FAILED (exit $rc): ${out:-no answer}" ;; esac; return 1; }
+    done_what="$out (build $pkg_build)"
+    out="$("${ssh_argv[@]}" "$h" "$(remote_script stop "")" 2>&1 < /dev/null)" || rc=$?
+    [ $rc -eq 0 ] || { echo "$done_what; FAILED to stop the old worker (exit $rc): $out"; return 1; }
+    case "$out" in stopped*) done_what="$done_what; old worker $out" ;; esac
+  fi
+  out="$("${ssh_argv[@]}" "$h" "$(remote_script start "${host_slots[$i]}")" 2>&1 < /dev/null)" || rc=$?
+  [ $rc -eq 0 ] || { echo "$done_what; worker FAILED: ${out#FAILED: }"; return 1; }
+  echo "$done_what; worker $out"
+}
+
 read -r -a ssh_argv <<< "$ssh_cmd"
+read -r -a scp_argv <<< "$scp_cmd"
 tmp="$(mktemp -d "${TMPDIR:-/tmp}/launch-workers.XXXXXX")"
 trap 'rm -rf "$tmp"' EXIT
 jobs_pids=()
 for i in "${!hosts[@]}"; do
   (
     rc=0
-    out="$("${ssh_argv[@]}" "${hosts[$i]}" "$(remote_script "${host_slots[$i]}")" 2>&1 < /dev/null)" || rc=$?
+    if [ "$action" = deploy ]; then
+      out="$(deploy_host "$i")" || rc=$?
+    else
+      out="$("${ssh_argv[@]}" "${hosts[$i]}" "$(remote_script "$action" "${host_slots[$i]}")" 2>&1 < /dev/null)" || rc=$?
+    fi
     [ -n "$out" ] || out="FAILED: no answer (ssh exit $rc)"
-    [ $rc -eq 0 ] || case "$out" in FAILED*|"not running"*) ;; *) out="FAILED (exit $rc): $out" ;; esac
+    [ $rc -eq 0 ] || case "$out" in *FAILED*|"not running"*) ;; *) out="FAILED (exit $rc): $out" ;; esac
     printf '%s\n' "$out" > "$tmp/$i.out"; echo $rc > "$tmp/$i.rc"
   ) &
   jobs_pids+=($!)
@@ -158,7 +273,11 @@ for i in "${!hosts[@]}"; do
   out="$(cat "$tmp/$i.out")"; rc="$(cat "$tmp/$i.rc")"
   printf '%s: %s\n' "${hosts[$i]}" "$out"
   [ "$rc" = 0 ] || bad=$((bad + 1))
-  first="${out%%$'\n'*}"; key="${first%% (*}"; key="${key%%:*}"; key="${key%%,*}"
+  first="${out%%$'\n'*}"; key="${first%% (*}"; key="${key%%:*}"; key="${key%%,*}"; key="${key%%;*}"
+  if [ "$action" = deploy ]; then
+    case "$first" in FAILED*) key=failed ;; *FAILED*) key="installed, worker failed" ;;
+      already*) key="already installed" ;; *) key=installed ;; esac
+  fi
   count[$key]=$(( ${count[$key]:-0} + 1 ))
 done
 summary=""

@@ -65,3 +65,25 @@ add_test(NAME version_cli
           $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker> $<TARGET_FILE:flock-monitor>
           $<TARGET_FILE:flock-sim> $<TARGET_FILE:flock-disc>)
 set_tests_properties(version_cli PROPERTIES TIMEOUT 60)
+
+# The Debian package: built once by CPack into build/tests/package (fixture
+# privflock_deb), then its control fields, contents, conffiles, maintainer
+# scripts, lintian, a run with the installed binaries against the build
+# tree's (DDS domain 229), and cmake --install to /opt/privflock via DESTDIR.
+add_test(NAME package_build
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DESTDIR
+          ${CMAKE_CPACK_COMMAND} --config ${PROJECT_BINARY_DIR}/CPackConfig.cmake -B ${PROJECT_BINARY_DIR}/tests/package)
+set_tests_properties(package_build PROPERTIES TIMEOUT 300 FIXTURES_SETUP privflock_deb RESOURCE_LOCK privflock_deb_dir)
+set(PRIVFLOCK_TEST_DEB ${PROJECT_BINARY_DIR}/tests/package/privflock_${PROJECT_VERSION}_amd64.deb)
+add_test(NAME package_deb
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_deb.sh ${PRIVFLOCK_TEST_DEB} ${PROJECT_BINARY_DIR} ${PROJECT_VERSION}
+          ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 229)
+set_tests_properties(package_deb PROPERTIES TIMEOUT 400 FIXTURES_REQUIRED privflock_deb)
+
+# deploy/launch-workers.sh --deploy / --status / --stop on fake hosts (a
+# folder each as its root; ssh and scp replaced through FLOCK_SSH / FLOCK_SCP),
+# the workers real installed flock-worker processes on DDS domain 230, seen
+# by flock-monitor with the package's build id.
+add_test(NAME launch_workers_deploy
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launch_workers_deploy.sh ${PROJECT_SOURCE_DIR} ${PRIVFLOCK_TEST_DEB} 230)
+set_tests_properties(launch_workers_deploy PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED privflock_deb)
