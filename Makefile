@@ -2,6 +2,7 @@
 #   make demo    install dependencies, build, run a small example
 #   make test    install dependencies, build, run every test (private network namespace)
 #   make bench   build and run the benchmarks
+#   make package the Debian package, $(BUILD)/privflock_VERSION_amd64.deb (deploy/README.md)
 #   make test-multihost   the multi-host test (namespace hosts on a private bridge)
 #   make fuzz    libFuzzer (clang-14, ASan + UBSan) on every parser, FUZZ_SECONDS each (build-fuzz)
 #   make test-sanitize    the unit tests and fuzz replays built with ASan + UBSan (build-sanitize)
@@ -12,7 +13,7 @@ FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 30
 SANITIZE_BUILD ?= build-sanitize
 
-.PHONY: all deps configure build test test-multihost demo bench clean fuzz test-sanitize
+.PHONY: all deps configure build test test-multihost demo bench package clean fuzz test-sanitize
 
 all: build
 
@@ -63,3 +64,7 @@ test-sanitize: deps
 
 clean:
 	rm -rf $(BUILD)
+
+# The Debian package (CPack): $(BUILD)/privflock_VERSION_amd64.deb.
+package: build
+	cmake --build $(BUILD) --target package
