@@ -5,6 +5,8 @@ import os
 import sys
 import time
 
+from .evalfile import EvalError
+from .evalfile import load as load_eval
 from .rundir import Run, RunError
 
 EXIT_OK, EXIT_RUNTIME, EXIT_BAD_INPUT, EXIT_STOPPED = 0, 1, 2, 130
@@ -34,14 +36,16 @@ def _parser():
         "score 1e9) are drawn at 1e4 and the axis label says so; the CSVs keep the true values.\n"
         "A figure the runs cannot support yet (e.g. champions before a run finishes) is skipped\n"
         "with a one-line note.\n\n"
-        "Not drawn here: the supplementary SM2 (generalisation matrix) and SM3 (noise robustness)\n"
-        "need a flock-eval tool's results, which do not exist yet.\n\n"
+        "The supplementary SM2 (generalisation) and SM3 (noise) figures are drawn from flock-eval's\n"
+        "JSON reports given with --eval (matrix and champions reports); with --eval alone (no\n"
+        "RUN_DIR) only those are drawn. Their CSVs hold the reports' numbers, one row per verdict.\n\n"
         "exit codes: 0 done (figures the runs cannot support are skipped), 1 matplotlib missing or\n"
         "an output file could not be written, 2 bad command line or a missing or damaged file in a\n"
-        "run directory (the message names it), 130 stopped (Ctrl-C during --follow).")
+        "run directory or --eval report (the message names it), 130 stopped (Ctrl-C during --follow).")
     p = argparse.ArgumentParser(
         prog="flock-plot",
-        usage="flock-plot RUN_DIR... [--out DIR] [--figure NAME]... [--dpi N]\n"
+        usage="flock-plot RUN_DIR... [--eval FILE.json]... [--out DIR] [--figure NAME]... [--dpi N]\n"
+              "       flock-plot --eval FILE.json... --out DIR\n"
               "       flock-plot --follow RUN_DIR [RUN_DIR...] [--out DIR] [--interval S]\n"
               "       flock-plot --list",
         description="Draws the paper's figures (Zheng et al., RA-L 2020) from privflock run directories "
@@ -51,6 +55,8 @@ def _parser():
     p.add_argument("--out", metavar="DIR",
                    help="folder for the figures (created if needed); default RUN_DIR/figures when one run is "
                         "given (or followed)")
+    p.add_argument("--eval", action="append", default=[], metavar="FILE.json", dest="evals",
+                   help="a flock-eval JSON report (champions or matrix) for the SM2 and SM3 figures; repeatable")
     p.add_argument("--figure", action="append", metavar="NAME", choices=list(figures),
                    help="draw only this figure; repeatable (default: every figure the runs support)")
     p.add_argument("--follow", metavar="RUN_DIR",
@@ -126,11 +132,11 @@ def _stderr(line):
     print(line, file=sys.stderr)
 
 
-def _draw(runs, names, out, dpi, said=print, skipped=_stderr):
+def _draw(runs, names, out, dpi, evals=(), said=print, skipped=_stderr):
     """Draws the figures; said(line) for each figure drawn (its files),
     skipped(line) for each the runs cannot support. Returns how many were drawn."""
     from .figures import FIGURES, Context, Skip
-    ctx = Context(runs, out, dpi)
+    ctx = Context(runs, out, dpi, evals)
     drawn = 0
     for name in names:
         try:
@@ -181,34 +187,47 @@ def main(argv=None):
     if args.list:
         print(_listing(FIGURES))
         return EXIT_OK
-    names = list(dict.fromkeys(args.figure)) if args.figure else list(FIGURES)
     paths = list(dict.fromkeys(args.runs + ([args.follow] if args.follow else [])))
-    if not paths:
-        parser.error("give at least one RUN_DIR (or --follow RUN_DIR)")
+    names = _names(parser, args, paths, FIGURES)
     if args.interval <= 0:
         parser.error("--interval must be positive")
     if not 30 <= args.dpi <= 1200:
         parser.error("--dpi must be in [30, 1200]")
     out = args.out
     if out is None:
-        if len(paths) > 1:
-            parser.error("--out DIR is needed with several run directories")
+        if len(paths) != 1:
+            parser.error("--out DIR is needed with several run directories or with --eval alone")
         out = os.path.join(paths[0], "figures")
     try:
         if args.follow:
             return _follow(args, paths, names, out)
         runs = _load(paths, names)
+        evals = [load_eval(p) for p in args.evals]
         _check_matplotlib()
         _make_out(out)
         _notes(runs, set())
-        _draw(runs, names, out, args.dpi)
+        _draw(runs, names, out, args.dpi, evals)
         return EXIT_OK
-    except RunError as e:
+    except (RunError, EvalError) as e:
         print("flock-plot: %s" % e, file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as e:
         print("flock-plot: cannot write %s (%s)" % (e.filename or out, e.strerror), file=sys.stderr)
         return EXIT_RUNTIME
+
+
+def _names(parser, args, paths, figures):
+    """The figures to draw: those asked for, else every one the inputs can
+    feed (only the flock-eval figures without a RUN_DIR)."""
+    from .figures import EVAL_FIGURES
+    if not paths and not args.evals:
+        parser.error("give at least one RUN_DIR (or --follow RUN_DIR, or --eval FILE.json)")
+    if args.figure:
+        names = list(dict.fromkeys(args.figure))
+        if not paths and any(n not in EVAL_FIGURES for n in names):
+            parser.error("figure %s needs a RUN_DIR" % next(n for n in names if n not in EVAL_FIGURES))
+        return names
+    return list(figures) if paths else list(EVAL_FIGURES)
 
 
 def _progress(run):
@@ -220,6 +239,7 @@ def _progress(run):
 def _follow(args, paths, names, out):
     """Redraws when generations.jsonl grows; ends once summary.json exists."""
     target = args.follow
+    evals = [load_eval(p) for p in args.evals]
     _check_matplotlib()
     seen_notes = set()
     last = None
@@ -242,7 +262,7 @@ def _follow(args, paths, names, out):
                 _make_out(out)
                 followed = runs[paths.index(target)]
                 # Skipped figures are named once, on the last drawing.
-                drawn = _draw(runs, names, out, args.dpi, said=lambda _line: None,
+                drawn = _draw(runs, names, out, args.dpi, evals, said=lambda _line: None,
                               skipped=_stderr if followed.finished else (lambda _line: None))
                 print("flock-plot: %s: %s%s, %d figures in %s" % (followed.label, _progress(followed),
                       " (finished)" if followed.finished else "", drawn, out), flush=True)

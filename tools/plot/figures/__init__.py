@@ -7,6 +7,7 @@ from collections import OrderedDict
 
 from .base import Context, Skip  # noqa: F401  (the cli's interface)
 from .champions import fig_champions, fig_velocity
+from .evaluation import fig_generalisation, fig_noise
 from .genes import fig_genes
 from .metrics import fig_metrics, fig_metrics_distributions
 from .pretrain import fig_pretrain
@@ -31,6 +32,12 @@ FIGURES = OrderedDict([
     ("velocity", (fig_velocity, "SM4: leader and follower velocities in the champions (speed, along and "
                                 "across the flock's heading)")),
     ("pretrain", (fig_pretrain, "pretraining: loss, training and held-out accuracy per epoch, chance")),
+    ("generalisation", (fig_generalisation, "SM2: the generalisation matrix, each discriminator on fresh flights of "
+                                            "each run's min-Υ champion, per σ² (flock-eval matrix, --eval)")),
+    ("noise", (fig_noise, "SM3: accuracy against observation noise σ² of the final, pretrained and retrained "
+                          "adversaries on the min-Υ champion (flock-eval champions, --eval)")),
 ])
 
 NEEDS_CHAMPIONS = ("champions", "velocity")
+# Figures drawn from flock-eval reports (--eval) alone; the others need run directories.
+EVAL_FIGURES = ("generalisation", "noise")

@@ -60,9 +60,10 @@ def make_panels(runs):
 
 
 class Context:
-    """The runs, their panels, where figures go, and matplotlib (Agg)."""
+    """The runs, their panels, flock-eval's reports (evals), where figures go,
+    and matplotlib (Agg)."""
 
-    def __init__(self, runs, out_dir, dpi):
+    def __init__(self, runs, out_dir, dpi, evals=()):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.figure
@@ -71,6 +72,7 @@ class Context:
         import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3-D projection)
         self.mpl = matplotlib
         self.runs = runs
+        self.evals = list(evals)
         self.panels = make_panels(runs)
         self.out_dir = out_dir
         self.dpi = dpi
