@@ -5,14 +5,17 @@
 #   make test-multihost   the multi-host test (namespace hosts on a private bridge)
 #   make fuzz    libFuzzer (clang-14, ASan + UBSan) on every parser, FUZZ_SECONDS each (build-fuzz)
 #   make test-sanitize    the unit tests and fuzz replays built with ASan + UBSan (build-sanitize)
+#   make reproduce        the paper's three runs, flock-eval, figures and REPORT.md in OUT (WORKERS=1: a worker pool)
 BUILD ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 30
 SANITIZE_BUILD ?= build-sanitize
+OUT ?= runs/reproduce-$(shell date +%Y%m%d-%H%M%S)
+WORKERS ?=
 
-.PHONY: all deps configure build test test-multihost demo bench clean fuzz test-sanitize
+.PHONY: all deps configure build test test-multihost demo bench clean fuzz test-sanitize reproduce
 
 all: build
 
@@ -60,6 +63,14 @@ test-sanitize: deps
 	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizer-suppressions.txt:print_suppressions=0 \
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  tests/netns-run.sh ctest --test-dir $(SANITIZE_BUILD) --output-on-failure -j $(JOBS) --timeout 1200 -R '\.|^fuzz_replay_'
+
+# The paper's line, sine and chevron runs, flock-eval (champions in index and
+# shuffled order, the generalisation matrix, σ² 0, 0.25, 1, 4), flock-plot and
+# REPORT.md, all in OUT (tools/reproduce/reproduce.sh; docs/reproduction.md).
+reproduce: build
+	tests/netns-run.sh env WORKERS="$(WORKERS)" JOBS="$(JOBS)" \
+	  REPRO_COMMAND="make reproduce$(if $(WORKERS), WORKERS=$(WORKERS))" \
+	  tools/reproduce/reproduce.sh $(BUILD) $(OUT)
 
 clean:
 	rm -rf $(BUILD)
