@@ -26,3 +26,16 @@ privflock_add_gtest(test_eval
 add_test(NAME flock_eval_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/flock_eval_cli.sh $<TARGET_FILE:flock-eval> $<TARGET_FILE:flock-disc>)
 set_tests_properties(flock_eval_cli PROPERTIES TIMEOUT 300)
+
+# The reproduction report's verdict rules on hand-made numbers (no binaries).
+add_test(NAME reproduce_rules COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_reproduce_rules.py)
+
+# flock-report and flock-plot's SM2/SM3 figures on a tiny reproduction folder
+# made by the test (one tiny flock-coordinator run, over DDS: inside the
+# private namespace, as `make test` runs ctest; real flock-eval reports):
+# REPORT.md regenerated identically, verdicts by the rules, missing and
+# damaged inputs exit 2 naming the file, figure CSVs equal to the JSON.
+add_test(NAME flock_report
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_flock_report.py $<TARGET_FILE:flock-coordinator>
+          $<TARGET_FILE:flock-eval> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json)
+set_tests_properties(flock_report PROPERTIES TIMEOUT 240)

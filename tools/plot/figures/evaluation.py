@@ -101,7 +101,8 @@ def _noise_panel(ax, r):
             continue
         xs = np.array([p[0] for p in pts]) + (k - 1) * 0.08
         acc = np.array([p[1].accuracy for p in pts])
-        err = np.array([[p[1].accuracy - p[1].lo for p in pts], [p[1].hi - p[1].accuracy for p in pts]])
+        # Clamped: an interval's rounded end can lie a hair inside 0 or 100 %.
+        err = np.maximum(0.0, [[p[1].accuracy - p[1].lo for p in pts], [p[1].hi - p[1].accuracy for p in pts]])
         ax.errorbar(xs, acc, yerr=err, color=colour, marker=marker, ms=3, lw=0.9, capsize=1.5, label=label)
     ax.axhline(r.chance, color="black", ls=":", lw=0.8, label="chance")
     ax.set_xticks(x, ["%g" % s2 for s2, _ in ctl.observations])
