@@ -118,10 +118,16 @@ def out_csv(name):
     return read_csv(os.path.join(Fixture.out, name + ".csv"))
 
 
+# Drawn from flock-eval's reports (--eval), not from run directories:
+# tests/tools/test_flock_report.py covers them.
+EVAL_FIGURES = ("generalisation", "noise")
+
+
 def figure_names():
+    """The figures drawn from run directories (--list, less EVAL_FIGURES)."""
     r = plot("--list")
     assert r.returncode == 0, r.stderr
-    return [line.split()[0] for line in r.stdout.splitlines() if line.strip()]
+    return [line.split()[0] for line in r.stdout.splitlines() if line.strip() and line.split()[0] not in EVAL_FIGURES]
 
 
 def copy_run(name):

@@ -217,8 +217,8 @@ def main(argv=None):
 
 
 def _names(parser, args, paths, figures):
-    """The figures to draw: those asked for, else every one the inputs can
-    feed (only the flock-eval figures without a RUN_DIR)."""
+    """The figures to draw: those asked for, else every one the inputs feed
+    (the flock-eval figures only with --eval; only those without a RUN_DIR)."""
     from .figures import EVAL_FIGURES
     if not paths and not args.evals:
         parser.error("give at least one RUN_DIR (or --follow RUN_DIR, or --eval FILE.json)")
@@ -227,7 +227,9 @@ def _names(parser, args, paths, figures):
         if not paths and any(n not in EVAL_FIGURES for n in names):
             parser.error("figure %s needs a RUN_DIR" % next(n for n in names if n not in EVAL_FIGURES))
         return names
-    return list(figures) if paths else list(EVAL_FIGURES)
+    if not paths:
+        return list(EVAL_FIGURES)
+    return [n for n in figures if args.evals or n not in EVAL_FIGURES]
 
 
 def _progress(run):

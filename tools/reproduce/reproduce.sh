@@ -16,6 +16,7 @@
 #   POOL=N        workers in the pool (default: one per core)
 #   FLIGHTS=K     flock-eval's fresh flights per controller (default 30)
 #   JOBS=N        cores to use (default: nproc)
+#   EXPERIMENTS=D the folder of line.json, sine.json, chevron.json (default deploy/experiments)
 #   REPRO_COMMAND the command recorded in OUT/meta/command.txt
 set -euo pipefail
 build="${1:?usage: reproduce.sh BUILD OUT}"
@@ -25,6 +26,7 @@ jobs="${JOBS:-$(nproc)}"
 flights="${FLIGHTS:-30}"
 noise="0,0.25,1,4"
 classes=(line sine chevron)
+experiments="${EXPERIMENTS:-$here/deploy/experiments}"
 coordinator="$build/coordinator/flock-coordinator"
 eval_bin="$build/tools/flock-eval"
 worker_bin="$build/worker/flock-worker"
@@ -81,7 +83,7 @@ run_all() {
   where=(--local-threads "$threads")
   [ "${WORKERS:-0}" = 1 ] && start_pool
   for c in "${classes[@]}"; do
-    "$coordinator" "$here/deploy/experiments/$c.json" --out "$out/runs/$c" "${where[@]}" \
+    "$coordinator" "$experiments/$c.json" --out "$out/runs/$c" "${where[@]}" \
       > "$out/logs/run-$c.log" 2>&1 &
     pids+=($!)
   done
