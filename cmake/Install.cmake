@@ -20,9 +20,9 @@ install(TARGETS ${PRIVFLOCK_PROGRAMS} RUNTIME DESTINATION bin)
 
 # Python: launchers in bin/, code in share/privflock/python/ (each launcher
 # looks beside itself first, as in the source tree, then in ../share/privflock/python).
-install(PROGRAMS tools/flock-plot DESTINATION bin)
+install(PROGRAMS tools/flock-plot tools/flock-report DESTINATION bin)
 install(PROGRAMS tools/import_torch_weights.py DESTINATION bin RENAME flock-import-torch-weights)
-install(DIRECTORY tools/plot DESTINATION share/privflock/python
+install(DIRECTORY tools/plot tools/reproduce DESTINATION share/privflock/python
         FILE_PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ WORLD_READ
         PATTERN __pycache__ EXCLUDE PATTERN "*.pyc" EXCLUDE)
 install(FILES tools/weights_format.py tools/torch_reference.py DESTINATION share/privflock/python)
