@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -39,6 +40,23 @@ double exact_real_from(const nlohmann::json& j, const std::string& what);
 std::string hex64(std::uint64_t v);
 // Inverse of hex64. Throws CodecError naming `what`.
 std::uint64_t hex64_from(const nlohmann::json& j, const std::string& what);
+
+// `j` as a T: a JSON integer within T's range. (get<T>() casts a JSON float,
+// which is undefined behaviour out of T's range, and wraps other integers.)
+template <class T>
+T integer_from(const nlohmann::json& j, const std::string& what) {
+  if (j.is_number_unsigned()) {
+    const std::uint64_t v = j.get<std::uint64_t>();
+    if (v <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())) return static_cast<T>(v);
+  } else if (j.is_number_integer()) {
+    const std::int64_t v = j.get<std::int64_t>();
+    if (v >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+        (v < 0 || static_cast<std::uint64_t>(v) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())))
+      return static_cast<T>(v);
+  }
+  throw CodecError(what + " must be an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                   std::to_string(std::numeric_limits<T>::max()) + "], got " + j.dump());
+}
 
 // {"words": [4 × hex64], "has_spare": bool, "spare_bits": hex64 of the cached normal}.
 nlohmann::json rng_state_to_json(const Rng::State& st);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <stdexcept>
 
 #include "common/json_codec.hpp"
@@ -12,27 +11,6 @@
 namespace privflock {
 
 using json = nlohmann::json;
-
-namespace {
-
-// `j` as a T: a JSON integer within T's range. (get<T>() casts a JSON float,
-// which is undefined behaviour out of T's range, and wraps other integers.)
-template <class T>
-T integer_from(const json& j, const std::string& what) {
-  if (j.is_number_unsigned()) {
-    const std::uint64_t v = j.get<std::uint64_t>();
-    if (v <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())) return static_cast<T>(v);
-  } else if (j.is_number_integer()) {
-    const std::int64_t v = j.get<std::int64_t>();
-    if (v >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
-        (v < 0 || static_cast<std::uint64_t>(v) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())))
-      return static_cast<T>(v);
-  }
-  throw CodecError(what + " must be an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
-                   std::to_string(std::numeric_limits<T>::max()) + "], got " + j.dump());
-}
-
-}  // namespace
 
 json FlightRef::record() const {
   return {{"task_id", task_id}, {"generation", generation},      {"index", index},
