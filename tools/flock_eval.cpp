@@ -81,13 +81,19 @@ void add_common_options(CLI::App& cmd, CliOptions& o) {
                  "Retrained adversary: share of the flights it trains on; the others test it (default 0.7)");
 }
 
-void finish_options(CliOptions& o) {
+// The value `flag` names; InputError naming the flag and its choices otherwise.
+template <NamedEnum E>
+E parse_choice(const std::string& flag, const std::string& name) {
   try {
-    o.eval.order = parse_order(o.order);
-    o.eval.leader = parse_leader(o.leader);
-  } catch (const std::invalid_argument& e) {
+    return from_string<E>(name, flag);
+  } catch (const ConfigError& e) {
     throw InputError(e.what());
   }
+}
+
+void finish_options(CliOptions& o) {
+  o.eval.order = parse_choice<ObservationOrder>("--order", o.order);
+  o.eval.leader = parse_choice<LeaderChoice>("--leader", o.leader);
   o.eval.noise = parse_noise(o.noise);
   o.eval.seed = parse_seed(o.seed);
   validate(o.eval);

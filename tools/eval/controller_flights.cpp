@@ -22,14 +22,6 @@ constexpr std::uint64_t kFlightTag = 0xF10C'E7A1;
 constexpr std::uint64_t kLeaderTag = 0xF10C'1EAD;
 }  // namespace
 
-const char* to_string(LeaderChoice leader) { return leader == LeaderChoice::genes ? "genes" : "uniform"; }
-
-LeaderChoice parse_leader(const std::string& name) {
-  if (name == "genes") return LeaderChoice::genes;
-  if (name == "uniform") return LeaderChoice::uniform;
-  throw std::invalid_argument("--leader must be genes or uniform, got \"" + name + "\"");
-}
-
 std::uint64_t genes_key(std::span<const double> genes) {
   return fnv1a64(std::string_view(reinterpret_cast<const char*>(genes.data()), genes.size_bytes()));
 }

@@ -18,9 +18,11 @@ namespace privflock::eval {
 
 // Which robot leads: the one the genes' leader position picks (as in the
 // run), or a uniformly random robot per flight (as pretraining draws it).
+// Named as the experiment file's enums are (to_string, from_string).
 enum class LeaderChoice { genes, uniform };
-const char* to_string(LeaderChoice leader);
-LeaderChoice parse_leader(const std::string& name);  // throws std::invalid_argument
+inline constexpr EnumName<LeaderChoice> kLeaderChoiceNames[]{{LeaderChoice::genes, "genes"},
+                                                             {LeaderChoice::uniform, "uniform"}};
+constexpr std::span<const EnumName<LeaderChoice>> enum_names(LeaderChoice) { return kLeaderChoiceNames; }
 
 // A 64-bit key of a chromosome (FNV-1a over the genes' bytes): equal
 // genes, equal key, so a controller's flights do not depend on its role.

@@ -7,30 +7,18 @@
 #pragma once
 
 #include <cstdint>
-#include <span>
-#include <string>
 
+#include "common/config.hpp"  // ObservationOrder
 #include "common/flight.hpp"
 #include "common/rng.hpp"
 #include "coordinator/adversary/windows.hpp"
 
 namespace privflock::eval {
 
-enum class ObservationOrder { index, shuffled };
-
-const char* to_string(ObservationOrder order);
-// "index" or "shuffled"; throws std::invalid_argument naming `name` otherwise.
-ObservationOrder parse_order(const std::string& name);
-
 // Adds independent N(0, variance) noise to every coordinate (x, y, z) of the
 // flight's observations, drawn from `rng` in array order. Throws
 // std::invalid_argument for a negative or non-finite variance; 0 draws nothing.
 void add_observation_noise(FlightResult& flight, double variance, Rng& rng);
-
-// Puts one window's robots (window: C × N × 3, sample-major) in a uniformly
-// random order drawn from `rng` (Fisher–Yates from the back): slot i then
-// shows the robot that was in slot order[i]. Returns the leader's new slot.
-std::int32_t shuffle_window(std::span<float> window, int samples, int robots, std::int32_t label, Rng& rng);
 
 struct Observer {
   double noise_variance = 0;  // σ², m²
@@ -41,7 +29,8 @@ struct Observer {
 // The windows `observer` sees of one flight (every disjoint window of C
 // samples): noise from Rng(derive_seed(seed, {noise tag, flight_key})), then
 // the windows, then (shuffled) each window's order from
-// Rng(derive_seed(seed, {order tag, flight_key})). Every σ² draws the same
+// Rng(derive_seed(seed, {order tag, flight_key})), as the adversary's own
+// shuffled observation order draws them (shuffle_robot_order). Every σ² draws the same
 // standard normals (common random numbers between noise levels).
 WindowSet observe(const FlightResult& flight, int samples_per_window, const Observer& observer,
                   std::uint64_t flight_key);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 
@@ -48,6 +49,20 @@ TEST(ObservationOrderTest, OrdersArePermutationsAndWindowsFollowThem) {
   EXPECT_EQ(a[slot], 4);
   for (int i = 0; i < 9; ++i) EXPECT_EQ(robot_track(out, 0, i), robot_track(w, 0, a[i])) << i;
   EXPECT_THROW(reorder_window(w.data.data(), 11, a, 9, out.data.data()), std::invalid_argument);
+}
+
+// The leader's slot after shuffling is uniform over the N slots.
+TEST(ObservationOrderTest, ShuffledLeaderSlotIsUniform) {
+  const int N = 4, draws = 8000;
+  std::vector<int> counts(N, 0), order(N);
+  const std::vector<float> window(static_cast<std::size_t>(N) * 3, 0.f);
+  std::vector<float> out(window.size());
+  Rng rng(9);
+  for (int k = 0; k < draws; ++k) {
+    draw_robot_order(order, rng);
+    ++counts[reorder_window(window.data(), 1, order, 1, out.data())];
+  }
+  for (int c : counts) EXPECT_NEAR(c, draws / N, 5 * std::sqrt(draws * 0.25 * 0.75));
 }
 
 // shuffle_robot_order: each window in its own order, the label at the leader's
