@@ -5,6 +5,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "common/objective.hpp"
 #include "coordinator/nn/cross_entropy.hpp"
@@ -89,9 +90,7 @@ Discriminator::Discriminator(std::unique_ptr<nn::Network<float>> net, const Trai
 }
 
 nn::DiscriminatorNet<float>& Discriminator::network() {
-  if (net_->architecture() != DiscriminatorArchitecture::cnn)
-    throw std::logic_error("Discriminator::network: the network is not the cnn");
-  return static_cast<nn::DiscriminatorNet<float>&>(*net_);
+  return const_cast<nn::DiscriminatorNet<float>&>(std::as_const(*this).network());
 }
 
 const nn::DiscriminatorNet<float>& Discriminator::network() const {
@@ -101,9 +100,7 @@ const nn::DiscriminatorNet<float>& Discriminator::network() const {
 }
 
 nn::SetDiscriminatorNet<float>& Discriminator::set_network() {
-  if (net_->architecture() != DiscriminatorArchitecture::set)
-    throw std::logic_error("Discriminator::set_network: the network is not the set network");
-  return static_cast<nn::SetDiscriminatorNet<float>&>(*net_);
+  return const_cast<nn::SetDiscriminatorNet<float>&>(std::as_const(*this).set_network());
 }
 
 const nn::SetDiscriminatorNet<float>& Discriminator::set_network() const {

@@ -163,14 +163,12 @@ std::array<const Param<T>*, 8> DiscriminatorNet<T>::parameters() const {
 
 template <class T>
 std::vector<Param<T>*> DiscriminatorNet<T>::parameter_list() {
-  const auto a = parameters();
-  return {a.begin(), a.end()};
+  return parameter_vector(parameters());
 }
 
 template <class T>
 std::vector<const Param<T>*> DiscriminatorNet<T>::parameter_list() const {
-  const auto a = parameters();
-  return {a.begin(), a.end()};
+  return parameter_vector(parameters());
 }
 
 template class DiscriminatorNet<float>;

@@ -3,6 +3,8 @@
 // pass, and the trainable parameters in a fixed order.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -46,5 +48,11 @@ class Network {
   Network& operator=(const Network&) = default;
   Network& operator=(Network&&) noexcept = default;
 };
+
+// A network's fixed parameters() array as its parameter_list().
+template <class P, std::size_t K>
+std::vector<P*> parameter_vector(const std::array<P*, K>& params) {
+  return {params.begin(), params.end()};
+}
 
 }  // namespace privflock::nn

@@ -265,14 +265,12 @@ std::array<const Param<T>*, 8> SetDiscriminatorNet<T>::parameters() const {
 
 template <class T>
 std::vector<Param<T>*> SetDiscriminatorNet<T>::parameter_list() {
-  const auto a = parameters();
-  return {a.begin(), a.end()};
+  return parameter_vector(parameters());
 }
 
 template <class T>
 std::vector<const Param<T>*> SetDiscriminatorNet<T>::parameter_list() const {
-  const auto a = parameters();
-  return {a.begin(), a.end()};
+  return parameter_vector(parameters());
 }
 
 template class SetDiscriminatorNet<float>;
