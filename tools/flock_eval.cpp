@@ -3,8 +3,8 @@
 //
 //   flock-eval champions RUN_DIR [--flights K] [--out FILE.json] [--markdown FILE.md] [--threads T]
 //                        [--seed S] [--order index|shuffled] [--noise S2[,S2...]] [--leader genes|uniform]
-//                        [--epochs E] [--train-fraction F]
-//   flock-eval matrix RUN_DIR... [the same options]
+//                        [--epochs E] [--train-fraction F] [--architecture cnn|set]
+//   flock-eval matrix RUN_DIR... [the same options but --architecture]
 //
 // JSON report on stdout (or --out); Markdown tables in --markdown, or on
 // stdout when the JSON went to --out. Progress on stderr. Exit status: 0 ok;
@@ -35,7 +35,7 @@ using namespace privflock::eval;
 
 struct CliOptions {
   std::vector<std::string> runs;
-  std::string out, markdown, order = "index", leader = "genes", noise = "0", seed = "1";
+  std::string out, markdown, order = "index", leader = "genes", noise = "0", seed = "1", architecture;
   EvalOptions eval;
 };
 
@@ -81,6 +81,13 @@ void add_common_options(CLI::App& cmd, CliOptions& o) {
                  "Retrained adversary: share of the flights it trains on; the others test it (default 0.7)");
 }
 
+void add_retrain_options(CLI::App& cmd, CliOptions& o) {
+  cmd.add_option("--architecture", o.architecture,
+                 "Retrained adversary's network: cnn (the paper's) or set (permutation-equivariant); default: the "
+                 "experiment's discriminator.architecture. It trains on the order --order gives (shuffled: a fresh "
+                 "random order per window each epoch)");
+}
+
 // The value `flag` names; InputError naming the flag and its choices otherwise.
 template <NamedEnum E>
 E parse_choice(const std::string& flag, const std::string& name) {
@@ -94,6 +101,8 @@ E parse_choice(const std::string& flag, const std::string& name) {
 void finish_options(CliOptions& o) {
   o.eval.order = parse_choice<ObservationOrder>("--order", o.order);
   o.eval.leader = parse_choice<LeaderChoice>("--leader", o.leader);
+  if (!o.architecture.empty())
+    o.eval.architecture = parse_choice<DiscriminatorArchitecture>("--architecture", o.architecture);
   o.eval.noise = parse_noise(o.noise);
   o.eval.seed = parse_seed(o.seed);
   validate(o.eval);
@@ -120,6 +129,7 @@ int main(int argc, char** argv) {
                    "accuracy of its final, pretrained and a retrained discriminator");
   champions->add_option("RUN_DIR", co.runs, "Run directory (flock-coordinator --out)")->required()->expected(1);
   add_common_options(*champions, co);
+  add_retrain_options(*champions, co);
   auto* matrix = app.add_subcommand(
       "matrix", "Generalisation: D_pre (first run's pretrained) and each run's final discriminator against fresh "
                 "flights of each run's min-Υ champion");

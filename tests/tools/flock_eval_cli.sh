@@ -49,6 +49,7 @@ expect_2 "K < 2" "--flights" champions "$w/line" --flights 1
 expect_2 "negative σ²" "--noise" champions "$w/line" --noise 0,-0.5
 expect_2 "σ² not a number" "--noise" champions "$w/line" --noise 0,x
 expect_2 "unknown order" "--order" champions "$w/line" --order sideways
+expect_2 "unknown architecture" "--architecture" champions "$w/line" --architecture rnn
 expect_2 "bad seed" "--seed" champions "$w/line" --seed -3
 expect_2 "no run directory" "no such directory" champions "$w/none"
 mkdir -p "$w/other" && cp -r "$w/line/." "$w/other/"
@@ -63,6 +64,23 @@ rm "$w/other/summary.json"
 expect_2 "no champions" "no champions" champions "$w/other"
 rm "$w/other/experiment.json"
 expect_2 "no experiment" "experiment.json" champions "$w/other"
+# A run of the set network: its weights files load as the experiment says,
+# and the retrained adversary is the set network by default or a cnn on request.
+mkdir -p "$w/set" && cp "$w/line/experiment.json" "$w/line/summary.json" "$w/set/"
+sed -i 's/"pretrain"/"discriminator": {"architecture": "set", "observation_order": "shuffled"}, "pretrain"/' "$w/set/experiment.json"
+"$disc" init --architecture set --robots 5 --samples 11 --seed 1 --out "$w/set/discriminator.bin" > /dev/null
+"$disc" init --architecture set --robots 5 --samples 11 --seed 2 --out "$w/set/pretrained.bin" > /dev/null
+"$bin" champions "$w/set" --flights 3 --threads 2 --order shuffled --epochs 1 --out "$w/set.json" --markdown "$w/set.md" \
+  2> "$w/set.log" || fail "champions of a set run: $(tail -3 "$w/set.log")"
+grep -q '"architecture": "set"' "$w/set.json" || fail "set run: retrained adversary is not the set network"
+grep -q 'the set network, trained in shuffled order' "$w/set.md" || fail "set run Markdown: $(head -3 "$w/set.md")"
+"$bin" champions "$w/set" --flights 3 --threads 2 --epochs 1 --architecture cnn --out "$w/setc.json" > /dev/null 2>&1 \
+  || fail "champions of a set run, retrained cnn"
+grep -q '"architecture": "cnn"' "$w/setc.json" || fail "--architecture cnn not in the report"
+mkdir -p "$w/set-cnn" && cp -r "$w/set/." "$w/set-cnn/"
+"$disc" init --robots 5 --samples 11 --seed 1 --out "$w/set-cnn/discriminator.bin" > /dev/null
+expect_2 "cnn weights in a set run" "discriminator.architecture = set" champions "$w/set-cnn"
 "$bin" --help | grep -q champions || fail "--help does not list champions"
 "$bin" champions --help | grep -q -- "--order" || fail "champions --help does not explain --order"
+"$bin" champions --help | grep -q -- "--architecture" || fail "champions --help does not explain --architecture"
 echo "1 passed, 0 failed"

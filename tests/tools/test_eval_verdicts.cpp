@@ -46,6 +46,38 @@ TEST(EvalVerdicts, RetrainedAdversaryNamesALeaderThatLeaves) {
   }
 }
 
+// The set network as the retrained adversary (an experiment of the cnn):
+// trained in shuffled order (a fresh order per window each epoch) it still
+// names a leader that leaves ≈ always, in either observed order.
+TEST(EvalVerdicts, RetrainedSetAdversaryNamesALeaderThatLeaves) {
+  const Experiment e = test::small_experiment();
+  RetrainOptions o = retrain(40);
+  o.architecture = DiscriminatorArchitecture::set;
+  for (ObservationOrder order : {ObservationOrder::index, ObservationOrder::shuffled}) {
+    o.order = order;
+    EXPECT_EQ(retrain_config(e, o).architecture, DiscriminatorArchitecture::set);
+    const Retrained r = retrain_and_test(e, views(true, -1, order, 1), o);
+    EXPECT_EQ(r.test.windows, 45);
+    EXPECT_GE(accuracy(r.test), 0.95) << to_string(order);
+  }
+}
+
+// retrain_config: the experiment's discriminator section unless the options
+// say otherwise.
+TEST(EvalVerdicts, RetrainConfigDefaultsToTheExperiment) {
+  Experiment e = test::small_experiment();
+  e.discriminator.architecture = DiscriminatorArchitecture::set;
+  e.discriminator.observation_order = ObservationOrder::shuffled;
+  RetrainOptions o = retrain(1);
+  EXPECT_EQ(retrain_config(e, o).architecture, DiscriminatorArchitecture::set);
+  EXPECT_EQ(retrain_config(e, o).observation_order, ObservationOrder::shuffled);
+  o.architecture = DiscriminatorArchitecture::cnn;
+  o.order = ObservationOrder::index;
+  EXPECT_EQ(retrain_config(e, o).architecture, DiscriminatorArchitecture::cnn);
+  EXPECT_EQ(retrain_config(e, o).observation_order, ObservationOrder::index);
+  EXPECT_EQ(retrain_config(e, o).set_hidden, e.discriminator.set_hidden);
+}
+
 // When nothing but the slot tells the leader (identical random walks, the
 // leader always robot 3), the index order gives the retrained adversary the
 // slot (≈ 100 %, like the majority baseline) and the shuffled order leaves it

@@ -28,7 +28,8 @@ json observation_row(const RunSource& run, const Controller& c, const FlownContr
   row["pretrained"] = run.pretrained_weights.empty()
                           ? json(nullptr)
                           : verdict_json(judge(*load_discriminator(e, run.pretrained_weights), views, e.objective), N);
-  const RetrainOptions ro{o.train_fraction, retrain_epochs(o, e), retrain_seed(o, c.genes, noise_variance)};
+  const RetrainOptions ro{o.train_fraction, retrain_epochs(o, e), retrain_seed(o, c.genes, noise_variance),
+                          retrain_architecture(o, e), o.order};
   row["retrained"] = retrained_json(retrain_and_test(e, views, ro), N);
   return row;
 }
@@ -39,7 +40,19 @@ json settings_json(const EvalOptions& o, const Experiment& e) {
           {"order", to_string(o.order)},
           {"leader", to_string(o.leader)},
           {"noise_variances", o.noise},
-          {"retrain", {{"epochs", retrain_epochs(o, e)}, {"train_fraction", o.train_fraction}, {"split", "by flight"}}}};
+          {"retrain", {{"epochs", retrain_epochs(o, e)},
+                       {"train_fraction", o.train_fraction},
+                       {"split", "by flight"},
+                       {"architecture", to_string(retrain_architecture(o, e))},
+                       {"order", to_string(o.order)}}}};
+}
+
+// " Retrained: the set network, trained in shuffled order." (nothing for a
+// report without these settings).
+std::string retrained_text(const json& retrain) {
+  if (!retrain.contains("architecture")) return "";
+  return " Retrained: the " + retrain["architecture"].get<std::string>() + " network, trained in " +
+         retrain["order"].get<std::string>() + " order.";
 }
 
 // The first controller with c's genes (c itself when none before it has them).
@@ -111,7 +124,8 @@ std::string champions_markdown(const json& report) {
   std::string md = "## " + report["run"].get<std::string>() + " (" + report["trajectory"].get<std::string>() +
                    "), order " + report["settings"]["order"].get<std::string>() + ", leader " +
                    report["settings"]["leader"].get<std::string>() + "\n\n";
-  md += "Accuracy % [95 % Wilson] over windows (flights); chance " + percent(report["chance"].get<double>()) + " %.\n\n";
+  md += "Accuracy % [95 % Wilson] over windows (flights); chance " + percent(report["chance"].get<double>()) + " %." +
+        retrained_text(report["settings"]["retrain"]) + "\n\n";
   md += "| controller | F median [IQR] | crashed flights | σ² | final D | pretrained D | retrained (majority baseline) |\n";
   md += "|---|---|---|---|---|---|---|\n";
   for (const json& c : report["controllers"])

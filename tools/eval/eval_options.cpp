@@ -18,4 +18,8 @@ void validate(const EvalOptions& o) {
 
 int retrain_epochs(const EvalOptions& o, const Experiment& e) { return o.epochs >= 0 ? o.epochs : e.pretrain.epochs; }
 
+DiscriminatorArchitecture retrain_architecture(const EvalOptions& o, const Experiment& e) {
+  return o.architecture.value_or(e.discriminator.architecture);
+}
+
 }  // namespace privflock::eval

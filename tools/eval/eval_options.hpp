@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "common/config.hpp"
@@ -19,6 +20,7 @@ struct EvalOptions {
   LeaderChoice leader = LeaderChoice::genes;
   int epochs = -1;                      // retrained adversary; < 0: the experiment's pretrain.epochs
   double train_fraction = 0.7;          // retrained adversary's training flights
+  std::optional<DiscriminatorArchitecture> architecture;  // retrained adversary; none: the experiment's
 };
 
 // Throws InputError naming the option: K < 2, a negative or non-finite σ², no
@@ -27,5 +29,7 @@ void validate(const EvalOptions& o);
 
 // The retrained adversary's epochs for experiment `e`.
 int retrain_epochs(const EvalOptions& o, const Experiment& e);
+// The retrained adversary's network for experiment `e`.
+DiscriminatorArchitecture retrain_architecture(const EvalOptions& o, const Experiment& e);
 
 }  // namespace privflock::eval

@@ -81,6 +81,18 @@ void read_controllers(RunSource& run) {
   run.controllers.push_back(read_controller(best, "final_best", where));
 }
 
+// The network e's discriminator section makes, as a weights file must fit it.
+std::string network_text(const Experiment& e) {
+  const DiscriminatorConfig& d = e.discriminator;
+  std::string text = std::string("discriminator.architecture = ") + to_string(d.architecture) +
+                     ", N = flight.robots = " + std::to_string(e.flight.robots) +
+                     ", C = discriminator window samples = " + std::to_string(d.samples_per_window());
+  if (d.architecture == DiscriminatorArchitecture::set)
+    return text + ", hidden = discriminator.set_hidden = " + std::to_string(d.set_hidden);
+  return text + ", channels = discriminator.conv_channels = " + std::to_string(d.conv_channels) +
+         ", hidden = discriminator.hidden = " + std::to_string(d.hidden);
+}
+
 }  // namespace
 
 RunSource load_run(const std::string& dir) {
@@ -112,11 +124,7 @@ std::unique_ptr<Adversary> load_discriminator(const Experiment& e, const std::st
   try {
     adversary->load_weights(path);
   } catch (const std::exception& ex) {
-    throw InputError(std::string(ex.what()) + "; the experiment has N = flight.robots = " +
-                     std::to_string(e.flight.robots) + ", C = discriminator window samples = " +
-                     std::to_string(e.discriminator.samples_per_window()) +
-                     ", channels = discriminator.conv_channels = " + std::to_string(e.discriminator.conv_channels) +
-                     ", hidden = discriminator.hidden = " + std::to_string(e.discriminator.hidden));
+    throw InputError(std::string(ex.what()) + "; the experiment has " + network_text(e));
   }
   return adversary;
 }

@@ -67,6 +67,13 @@ json verdict_json(const Verdict& v, int robots) {
           {"mean_confidence", num(v.mean_confidence)}};
 }
 
+DiscriminatorConfig retrain_config(const Experiment& e, const RetrainOptions& o) {
+  DiscriminatorConfig cfg = e.discriminator;
+  cfg.architecture = o.architecture.value_or(cfg.architecture);
+  cfg.observation_order = o.order.value_or(cfg.observation_order);
+  return cfg;
+}
+
 Retrained retrain_and_test(const Experiment& e, std::span<const WindowSet> flights, const RetrainOptions& o) {
   Retrained r;
   Rng split(derive_seed(o.seed, {0}));
@@ -83,7 +90,7 @@ Retrained retrain_and_test(const Experiment& e, std::span<const WindowSet> fligh
   std::vector<WindowSet> test;
   for (std::size_t i : test_ids) test.push_back(flights[i]);
 
-  Adversary fresh(e.discriminator, e.flight.robots, derive_seed(o.seed, {1}));
+  Adversary fresh(retrain_config(e, o), e.flight.robots, derive_seed(o.seed, {1}));
   PretrainConfig pc = e.pretrain;
   pc.epochs = o.epochs;
   r.train_accuracy = fresh.pretrain(train, pc).accuracy;

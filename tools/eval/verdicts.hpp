@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -36,7 +37,16 @@ struct RetrainOptions {
   double train_fraction = 0.7;  // of the flights with windows, rounded, at least 1, leaving at least 1
   int epochs = 0;               // pretraining epochs (with the experiment's pretrain schedule)
   std::uint64_t seed = 0;       // the split, the initial weights, shuffles and dropout
+  // The network (default: discriminator.architecture) and the robot order it
+  // trains on (default: discriminator.observation_order): shuffled gives
+  // every training window a fresh random order each epoch (the trainer's
+  // shuffle_robots), index trains on the windows as given.
+  std::optional<DiscriminatorArchitecture> architecture;
+  std::optional<ObservationOrder> order;
 };
+
+// e's discriminator section with o's architecture and order where o gives them.
+DiscriminatorConfig retrain_config(const Experiment& e, const RetrainOptions& o);
 
 struct Retrained {
   Verdict test;                  // on the held-out flights
@@ -46,7 +56,7 @@ struct Retrained {
   double majority_baseline = 0;  // share of test windows whose label is the training set's commonest
 };
 
-// A fresh adversary of e's discriminator section, pretrained (Adversary::pretrain,
+// A fresh adversary of retrain_config(e, o), pretrained (Adversary::pretrain,
 // e.pretrain's schedule, `epochs` epochs) on the windows of a seeded
 // 70 % of `flights` and tested on the rest. Fewer than 2 flights with
 // windows: nullopt-like, test.windows = 0 and train_flights = 0.
