@@ -65,6 +65,13 @@ std::unique_ptr<nn::Network<float>> fresh(const Shape& shape, std::uint64_t seed
   net->init_default(init);
   return net;
 }
+
+// `net` as the network of architecture `a`; std::logic_error `what` if it is another.
+template <class Net>
+const Net& checked_as(const nn::Network<float>& net, DiscriminatorArchitecture a, const char* what) {
+  if (net.architecture() != a) throw std::logic_error(what);
+  return static_cast<const Net&>(net);
+}
 }  // namespace
 
 Discriminator::Discriminator(const nn::DiscriminatorShape& shape, const TrainerOptions& options,
@@ -94,9 +101,8 @@ nn::DiscriminatorNet<float>& Discriminator::network() {
 }
 
 const nn::DiscriminatorNet<float>& Discriminator::network() const {
-  if (net_->architecture() != DiscriminatorArchitecture::cnn)
-    throw std::logic_error("Discriminator::network: the network is not the cnn");
-  return static_cast<const nn::DiscriminatorNet<float>&>(*net_);
+  return checked_as<nn::DiscriminatorNet<float>>(*net_, DiscriminatorArchitecture::cnn,
+                                                 "Discriminator::network: the network is not the cnn");
 }
 
 nn::SetDiscriminatorNet<float>& Discriminator::set_network() {
@@ -104,9 +110,8 @@ nn::SetDiscriminatorNet<float>& Discriminator::set_network() {
 }
 
 const nn::SetDiscriminatorNet<float>& Discriminator::set_network() const {
-  if (net_->architecture() != DiscriminatorArchitecture::set)
-    throw std::logic_error("Discriminator::set_network: the network is not the set network");
-  return static_cast<const nn::SetDiscriminatorNet<float>&>(*net_);
+  return checked_as<nn::SetDiscriminatorNet<float>>(*net_, DiscriminatorArchitecture::set,
+                                                    "Discriminator::set_network: the network is not the set network");
 }
 
 void Discriminator::diverged(const std::string& what) const {
