@@ -175,7 +175,7 @@ EpochStats Discriminator::train_epoch(std::span<const float> windows, std::span<
     correct += r.correct;
     ++st.batches;
   }
-  for (const auto* p : net_->parameter_list())
+  for (const auto* p : sgd_.params())  // the network's parameters, without a new list
     for (std::size_t i = 0; i < p->value.size(); ++i)
       if (!std::isfinite(p->value[i]))
         diverged("after the epoch " + p->name + "[" + std::to_string(i) + "] is " + std::to_string(p->value[i]));

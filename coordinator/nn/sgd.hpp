@@ -36,6 +36,9 @@ class Sgd {
   double last_grad_norm() const { return last_grad_norm_; }
   std::int64_t steps() const { return steps_; }
 
+  // The parameters it updates, in the order given.
+  const std::vector<Param<T>*>& params() const { return params_; }
+
   SgdOptions& options() { return options_; }
   const SgdOptions& options() const { return options_; }
 
