@@ -28,7 +28,13 @@ std::vector<WindowSet> views(bool leader_leaves, int fixed_leader, ObservationOr
 
 double accuracy(const Verdict& v) { return static_cast<double>(v.correct) / v.windows; }
 
-RetrainOptions retrain(int epochs) { return RetrainOptions{0.7, epochs, 11}; }
+RetrainOptions retrain(int epochs) {
+  RetrainOptions o;
+  o.train_fraction = 0.7;
+  o.epochs = epochs;
+  o.seed = 11;
+  return o;
+}
 
 // A leader that flies away from the flock is named ≈ always by the
 // retrained adversary, in index order and in shuffled order (it must find
