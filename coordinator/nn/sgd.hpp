@@ -35,7 +35,7 @@ class Sgd {
   // Global gradient norm before clipping, from the last step().
   double last_grad_norm() const { return last_grad_norm_; }
   std::int64_t steps() const { return steps_; }
-  // The parameters it optimises, in their order.
+  // The parameters it updates, in the order given.
   const std::vector<Param<T>*>& params() const { return params_; }
 
   SgdOptions& options() { return options_; }
