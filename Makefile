@@ -54,13 +54,16 @@ fuzz: deps
 
 # The gtest suites (ctest names "Suite.Test") and the fuzz replays, built with
 # ASan and UBSan (g++; its -fsanitize=undefined leaves out float-cast-overflow,
-# so it is asked for); leaks inside Fast DDS are suppressed (tests/sanitizer-suppressions.txt).
+# so it is asked for). Fast DDS 2.9.1 itself deletes its StatisticsReaderImpl
+# through a base of another size (ASan's new-delete-type-mismatch, inside
+# libfastrtps, on every DataReader deletion), so that one check is off; leaks
+# to ignore go in tests/sanitizer-suppressions.txt.
 test-sanitize: deps
 	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DPRIVFLOCK_SANITIZE=address,undefined,float-cast-overflow \
 	  -DPRIVFLOCK_BUILD_BENCH=OFF
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
-	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1 \
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:new_delete_type_mismatch=0 \
 	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizer-suppressions.txt:print_suppressions=0 \
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  tests/netns-run.sh ctest --test-dir $(SANITIZE_BUILD) --output-on-failure -j $(JOBS) --timeout 1200 -R '\.|^fuzz_replay_'
