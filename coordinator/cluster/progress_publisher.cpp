@@ -34,7 +34,10 @@ ProgressPublisher::ProgressPublisher(const dds::ParticipantSettings& settings, s
 
 ProgressPublisher::~ProgressPublisher() {
   if (!writer_) return;
-  writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+  // The last sample says the run finished: give every matched reader up to
+  // 5 s to acknowledge it (returns as soon as all have) before the writer goes.
+  // 1 s was too short on a loaded machine: a following monitor missed the end.
+  writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
   participant_->publisher().delete_datawriter(writer_);
 }
 
