@@ -252,6 +252,11 @@ int DdsEvaluator::ready_workers() const {
   return impl_->ledger_.ready_workers();
 }
 
+std::uint32_t DdsEvaluator::tasks_held_by(const std::string& worker_id) const {
+  std::lock_guard lock(impl_->mutex_);
+  return impl_->ledger_.tasks_held_by(worker_id);
+}
+
 DdsEvaluatorCounters DdsEvaluator::counters() const {
   std::lock_guard lock(impl_->mutex_);
   return impl_->ledger_.counters();

@@ -56,6 +56,8 @@ class DdsEvaluator final : public Evaluator {
 
   // Workers currently alive, ready and not banned (applies pending losses first). Any thread.
   int ready_workers() const;
+  // Tasks that worker said it holds (running + queued) in its newest status.
+  std::uint32_t tasks_held_by(const std::string& worker_id) const;
   DdsEvaluatorCounters counters() const;
 
   // The participant, e.g. for a ProgressPublisher on the same domain (create

@@ -463,6 +463,11 @@ int DispatchLedger::ready_workers() const {
   return n;
 }
 
+std::uint32_t DispatchLedger::tasks_held_by(const std::string& worker_id) const {
+  const auto it = workers_.find(worker_id);
+  return it == workers_.end() ? 0 : it->second.busy;
+}
+
 int DispatchLedger::ready_slots() const {
   int slots = 0;
   for (const auto& [id, w] : workers_)

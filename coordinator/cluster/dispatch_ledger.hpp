@@ -200,6 +200,9 @@ class DispatchLedger {
   int ready_slots() const;
   // Tasks of the batch waiting for a worker.
   std::size_t queued_tasks() const;
+  // Tasks worker `worker_id` said it holds (running + queued) in its newest
+  // status; 0 for a worker never heard of.
+  std::uint32_t tasks_held_by(const std::string& worker_id) const;
   // Why the workers that are alive but not ready are not, for the waiting log
   // (" 'w1': task reader unmatched;"...; "" when none).
   std::string not_ready_reasons() const;

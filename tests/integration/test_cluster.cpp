@@ -186,7 +186,9 @@ TEST(Cluster, SigtermHandsBackAndExitsZero) {
 TEST(Cluster, SigtermHandsBackQueuedTasks) {
   ShmCleaner cleaner;
   const int domain = 112;
-  auto tasks = short_flights(24, 0);
+  // Flights of 400 s (tens of ms each, not the 1-2 ms of the 20 s ones), so
+  // that a queue of tasks is still there when the signal lands.
+  auto tasks = short_flights(24, 0, 400.0);
   const auto want = local_reference(tasks);
   DdsEvaluator eval(settings(domain), "term-queue", test_cluster(), expected_samples);
   WorkerProcess a({kWorkerExe, "--domain", std::to_string(domain), "--name", "queuer", "--slots", "1", "--prefetch",
@@ -196,12 +198,16 @@ TEST(Cluster, SigtermHandsBackQueuedTasks) {
   ASSERT_TRUE(eval.wait_for_workers(20s, 2));
   bool sent = false;
   const auto got = eval.evaluate(tasks, [&](const EvalOutcome&, std::size_t done, std::size_t) {
-    if (done == 2 && !sent) {
+    // SIGTERM once the queuer says it holds 3 tasks (1 flying, 2 queued), so
+    // that it has queued tasks to hand back however the machine is loaded
+    // (sent at the second result, it sometimes held none).
+    if (done >= 2 && !sent && eval.tasks_held_by("queuer") >= 3) {
       a.signal(SIGTERM);
       sent = true;
     }
   });
   expect_identical(got, want);
+  ASSERT_TRUE(sent) << "the queuer never said it held 3 tasks; see " << a.log();
   ASSERT_EQ(a.wait_exit(20s), 0) << "see " << a.log();
   // The worker logs how many queued tasks it handed back.
   std::ifstream log(a.log());
