@@ -162,6 +162,17 @@ TEST_F(Ledger, FreeSlotsBeforeQueuePlaces) {
   EXPECT_EQ(ledger->queued_tasks(), 1u) << "the last one is not queued ahead";
 }
 
+// tasks_held_by is the newest status's count of held tasks (0 for a stranger).
+TEST_F(Ledger, TasksHeldByIsTheNewestStatus) {
+  begin(2);
+  EXPECT_EQ(ledger->tasks_held_by("A"), 0u);
+  status("A", 1, 1, 3, 0, 3, 1, t0);
+  EXPECT_EQ(ledger->tasks_held_by("A"), 1u);
+  status("A", 2, 1, 3, 0, 1, 3, t0);
+  EXPECT_EQ(ledger->tasks_held_by("A"), 3u);
+  EXPECT_EQ(ledger->tasks_held_by("B"), 0u);
+}
+
 // One task per worker per round, and each planning starts one worker further.
 TEST_F(Ledger, RoundRobinAcrossWorkers) {
   for (const char* w : {"A", "B", "C"}) join(w, 4, 0, t0);
