@@ -10,6 +10,7 @@
 #include "coordinator/nn/cross_entropy.hpp"
 #include "coordinator/nn/set_discriminator.hpp"
 #include "tests/coordinator/disc_test_util.hpp"
+#include "tests/coordinator/nn/network_grad_check.hpp"
 
 namespace privflock {
 namespace {
@@ -62,24 +63,7 @@ TEST(SetDiscriminatorTest, GradientsMatchFiniteDifferences) {
   const int B = 5;
   auto x = test::random_vector(static_cast<std::size_t>(B) * shape.input_size(), rng, 2.0);
   const std::vector<std::int32_t> labels{0, 3, 1, 2, 3};
-  const Rng mask_rng(13);
-  std::vector<double> dz(static_cast<std::size_t>(B) * shape.robots), dx(x.size());
-  auto loss = [&] {
-    Rng r = mask_rng;
-    const double* z = net.forward(x.data(), B, Mode::train, &r);
-    return nn::softmax_cross_entropy(z, labels.data(), shape.robots, B, dz.data()).mean_loss;
-  };
-  loss();
-  net.backward(dz.data(), dx.data());
-  std::vector<std::vector<double>> grads;
-  for (auto* p : net.parameters()) grads.push_back(p->grad);
-  const auto gx = test::check_gradient(x, dx, loss);
-  EXPECT_LE(gx.max_excess, 0) << "input, max abs error " << gx.max_abs_error;
-  int i = 0;
-  for (auto* p : net.parameters()) {
-    const auto g = test::check_gradient(p->value, grads[i++], loss);
-    EXPECT_LE(g.max_excess, 0) << p->name << ", max abs error " << g.max_abs_error;
-  }
+  test::expect_gradients_match_finite_differences(net, x, B, labels, shape.robots);
 }
 
 // Skipping the input gradient (dx = null) leaves every parameter gradient as it is with it.
