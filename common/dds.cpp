@@ -265,6 +265,13 @@ Participant::~Participant() {
 fdds::Topic& Participant::topic(const std::string& name, fdds::TypeSupport type) {
   if (auto it = topics_.find(name); it != topics_.end()) return *it->second;
   register_type_objects();
+  // No PID_TYPE_INFORMATION in our endpoint announcements: 2.9.1 writes it in
+  // a pre-XTypes-1.3 layout that Cyclone DDS 0.10 rejects together with the
+  // whole announcement (cyclonedds issue #1583), so no Cyclone endpoint would
+  // ever match ours. Matching goes by type name; the TypeObjects stay
+  // registered above (content filters need them) and announced (PID_TYPE_OBJECT,
+  // which Cyclone skips).
+  type->auto_fill_type_information(false);
   if (!ok(type.register_type(participant_)) &&
       !participant_->find_type(type.get_type_name()).get())
     throw std::runtime_error("cannot register DDS type " + type.get_type_name());

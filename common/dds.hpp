@@ -18,6 +18,9 @@
 //   TRANSIENT_LOCAL, KEEP_LAST depth 1, so a late joiner sees the current state
 //   of every worker / run at once. A worker disposes its instance on a clean exit.
 // - Writers repair lost samples on a 100 ms heartbeat (default 3 s stalled batches).
+// - Endpoints announce no XTypes TypeInformation (docs/design.md "DDS": other
+//   vendors, Cyclone DDS 0.10 at least, reject 2.9.1's encoding of it and drop
+//   the endpoint); matching is by type name.
 // - Built-in loopback transports use a 16 MiB SHM segment (default 512 KiB holds
 //   only ~19 results and bursts stalled delivery); deploy/fastdds/loopback.xml too.
 #pragma once
@@ -109,7 +112,8 @@ class Participant {
   int domain() const { return domain_; }
 
   // The topic `name` of `type` (registered on first use), created once.
-  // Registers the IDL TypeObjects first, so content filters work.
+  // Registers the IDL TypeObjects first, so content filters work. Its
+  // endpoints announce no TypeInformation (Cyclone DDS 0.10 rejects 2.9.1's).
   fdds::Topic& topic(const std::string& name, fdds::TypeSupport type);
   // A content-filtered view of `base` (created once per `name`), with the
   // built-in SQL filter or the filter class `filter_class`. Throws
