@@ -1,5 +1,6 @@
 #include "common/dds.hpp"
 
+#include "common/atomic_file.hpp"  // fnv1a64
 #include "common/task_filter.hpp"
 
 #include <cstdlib>
@@ -310,6 +311,13 @@ fdds::Topic& Participant::workers_topic() {
 fdds::Topic& Participant::progress_topic() {
   return topic(kProgressTopic, fdds::TypeSupport(new idl::RunProgressPubSubType()));
 }
+
+std::uint64_t status_key(std::string_view id) { return fnv1a64(id); }
+
+void set_key(idl::WorkerStatus& status) { status.worker_key(status_key(status.worker_id())); }
+void set_key(idl::RunProgress& progress) { progress.run_key(status_key(progress.run_id())); }
+bool key_matches(const idl::WorkerStatus& status) { return status.worker_key() == status_key(status.worker_id()); }
+bool key_matches(const idl::RunProgress& progress) { return progress.run_key() == status_key(progress.run_id()); }
 
 std::string sql_quote(const std::string& text) {
   if (text.find('\'') != std::string::npos)

@@ -14,9 +14,11 @@
 //   most the advertised free slots in flight); a sample evicted unacknowledged
 //   would only cost a deadline re-dispatch. (run_id, task_id, attempt) in the
 //   payload identifies a sample; the coordinator deduplicates.
-// - workers (key worker_id) and progress (key run_id): RELIABLE +
-//   TRANSIENT_LOCAL, KEEP_LAST depth 1, so a late joiner sees the current state
-//   of every worker / run at once. A worker disposes its instance on a clean exit.
+// - workers and progress: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST depth 1, so a
+//   late joiner sees the current state of every worker / run at once. A worker
+//   disposes its instance on a clean exit. Keyed by worker_key / run_key, the
+//   FNV-1a 64 of the id (status_key()): a fixed-size key is its own key hash,
+//   so any vendor's reader can tell which instance a dispose is about.
 // - Writers repair lost samples on a 100 ms heartbeat (default 3 s stalled batches).
 // - Endpoints announce no XTypes TypeInformation (docs/design.md "DDS": other
 //   vendors, Cyclone DDS 0.10 at least, reject 2.9.1's encoding of it and drop
@@ -31,6 +33,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -40,6 +43,7 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <privflock_idl/status.h>
 
 namespace privflock::dds {
 
@@ -150,5 +154,15 @@ inline bool ok(const eprosima::fastrtps::types::ReturnCode_t& rc) {
 
 // A quoted DDS-SQL string parameter: 'text' (text must not hold a quote).
 std::string sql_quote(const std::string& text);
+
+// The instance key of a worker's status or a run's progress: FNV-1a 64 of the
+// worker / run id (idl/status.idl says why not the id itself).
+std::uint64_t status_key(std::string_view id);
+// Set the key field from the id field; call before every write or dispose.
+void set_key(idl::WorkerStatus& status);
+void set_key(idl::RunProgress& progress);
+// True when the sample's key field is its id's status_key().
+bool key_matches(const idl::WorkerStatus& status);
+bool key_matches(const idl::RunProgress& progress);
 
 }  // namespace privflock::dds

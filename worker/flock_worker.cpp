@@ -312,6 +312,7 @@ class Worker : public fdds::DataReaderListener {
     s.slots(static_cast<std::uint32_t>(slots_));
     std::lock_guard lock(status_mutex_);
     s.sequence_number(++status_sequence_);
+    dds::set_key(s);
     if (!status_writer_->write(&s)) spdlog::warn("cannot publish worker status");
   }
 
@@ -349,6 +350,7 @@ class Worker : public fdds::DataReaderListener {
     flush();
     idl::WorkerStatus key;
     key.worker_id(id_);
+    dds::set_key(key);
     status_writer_->dispose(&key, fdds::HANDLE_NIL);
     flush();
     spdlog::info("flock-worker '{}' stopped ({} flights done, {} failed)", id_, flights_done_, flights_failed_);

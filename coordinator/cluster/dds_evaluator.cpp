@@ -4,6 +4,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
+#include <set>
 #include <span>
 #include <stdexcept>
 #include <utility>
@@ -157,10 +158,17 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     fdds::SampleInfo info;
     while (dds::ok(status_reader_->take_next_sample(&st, &info))) {
       std::lock_guard lock(mutex_);
-      if (!info.valid_data)  // disposed or unregistered: the worker left
+      if (!info.valid_data) {  // disposed or unregistered: the worker left
         ledger_.status_instance_gone(instance_key(info.instance_handle));
-      else
+      } else if (!dds::key_matches(st)) {
+        // Another worker's instance, or a publisher of another layout
+        // (idl/status.idl): its free slots would be booked to the wrong worker.
+        if (mismatched_keys_.insert(st.worker_id()).second)
+          spdlog::warn("ignoring the status of worker '{}': its worker_key {:#018x} is not its id's FNV-1a 64 ({:#018x})",
+                       st.worker_id(), st.worker_key(), dds::status_key(st.worker_id()));
+      } else {
         ledger_.record_status(worker_report(st, info), Clock::now());
+      }
     }
     cv_.notify_all();
   }
@@ -219,6 +227,7 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
   mutable std::mutex mutex_;
   std::condition_variable cv_;  // notified whenever the ledger took something in, and by request_stop()
   DispatchLedger ledger_;
+  std::set<std::string> mismatched_keys_;  // worker ids already warned about
 };
 
 DdsEvaluator::DdsEvaluator(const dds::ParticipantSettings& participant, std::string run_id,

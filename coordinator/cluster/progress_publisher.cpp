@@ -43,6 +43,7 @@ ProgressPublisher::~ProgressPublisher() {
 
 bool ProgressPublisher::publish(idl::RunProgress progress) {
   progress.run_id(run_id_);
+  dds::set_key(progress);
   participant_->enable();  // a shared participant may not have started yet
   if (writer_->write(&progress)) return true;
   spdlog::warn("cannot publish the progress of run {}", run_id_);

@@ -268,6 +268,7 @@ class FakeWorker : public fdds::DataReaderListener {
     s.free_slots(kFakeSlots);
     s.state(idl::WORKER_IDLE);
     s.sequence_number(++seq_);
+    pdds::set_key(s);
     status_->write(&s);
   }
   void on_data_available(fdds::DataReader* r) override {

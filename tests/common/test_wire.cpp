@@ -11,9 +11,11 @@
 #include <privflock_idl/flightPubSubTypes.h>
 #include <privflock_idl/statusPubSubTypes.h>
 
+#include "common/dds.hpp"
 #include "common/wire.hpp"
 
 using namespace privflock;
+namespace pdds = privflock::dds;
 
 namespace {
 
@@ -211,10 +213,43 @@ TEST(Wire, StatusTypesCdrRoundTrip) {
   s.version("0.1.0");
   s.build_id("0.1.0+57f6ecf9a1b2-dirty/x86-64-v3/gcc-12.2.0");
   s.state(idl::WORKER_BUSY);
+  pdds::set_key(s);
   EXPECT_EQ(cdr_round_trip<idl::WorkerStatusPubSubType>(s), s);
   idl::RunProgress p;
   p.run_id("run");
+  pdds::set_key(p);
   p.phase(idl::PHASE_EVOLVING);
   p.best_flocking_history({3.0, 2.0, 1.5});
   EXPECT_EQ(cdr_round_trip<idl::RunProgressPubSubType>(p), p);
+}
+
+// Pins the status keys (idl/status.idl): FNV-1a 64 of the id, and the key hash
+// Fast DDS sends with a dispose is that key itself (big-endian, zero padded),
+// not an MD5 digest another vendor could not turn back into a key.
+TEST(Wire, StatusKeysAreTheirOwnKeyHash) {
+  EXPECT_EQ(pdds::status_key(""), 0xcbf29ce484222325ull);  // FNV-1a 64 test vectors
+  EXPECT_EQ(pdds::status_key("a"), 0xaf63dc4c8601ec8cull);
+  idl::WorkerStatus s;
+  s.worker_id("lab-pc:4711-with-a-name-longer-than-sixteen-bytes");
+  EXPECT_FALSE(pdds::key_matches(s));
+  pdds::set_key(s);
+  EXPECT_EQ(s.worker_key(), pdds::status_key(s.worker_id()));
+  EXPECT_TRUE(pdds::key_matches(s));
+  idl::WorkerStatusPubSubType type;
+  eprosima::fastrtps::rtps::InstanceHandle_t handle;
+  ASSERT_TRUE(type.getKey(&s, &handle, false));
+  unsigned char want[16] = {};
+  for (int i = 0; i < 8; ++i) want[i] = static_cast<unsigned char>(s.worker_key() >> (56 - 8 * i));
+  EXPECT_EQ(std::memcmp(handle.value, want, 16), 0);
+
+  idl::RunProgress p;
+  p.run_id("tiny-20250101-120301-0123abcd");
+  pdds::set_key(p);
+  EXPECT_TRUE(pdds::key_matches(p));
+  p.run_id("another run");
+  EXPECT_FALSE(pdds::key_matches(p));
+  idl::RunProgressPubSubType progress_type;
+  ASSERT_TRUE(progress_type.getKey(&p, &handle, false));
+  for (int i = 0; i < 8; ++i) want[i] = static_cast<unsigned char>(p.run_key() >> (56 - 8 * i));
+  EXPECT_EQ(std::memcmp(handle.value, want, 16), 0);
 }

@@ -20,6 +20,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
+#include "common/dds.hpp"
 #include "common/wire.hpp"
 #include "coordinator/adversary/trainer.hpp"
 #include "coordinator/adversary/weights_file.hpp"
@@ -230,6 +231,7 @@ void idl_samples() {
   st.accepting(3);
   st.sequence_number(5);
   st.state(idl::WORKER_IDLE);
+  privflock::dds::set_key(st);
   put(s, "idle.cdr", cdr<idl::WorkerStatusPubSubType>(st));
   st.busy(3);
   st.free_slots(0);

@@ -72,6 +72,7 @@ privflock::idl::RunProgress progress_of(const Options& o, const std::string& run
   p.discriminator_accuracy(0.6);
   p.discriminator_held_out_accuracy(entries == 0 ? NAN : 0.35);  // unknown until generation 0 is judged
   p.coordinator_host("test-host");
+  privflock::dds::set_key(p);
   return p;
 }
 
@@ -141,6 +142,7 @@ int main(int argc, char** argv) {
       s.flights_per_s(1.0);
       s.state(privflock::idl::WORKER_BUSY);
       s.sequence_number(seq);
+      privflock::dds::set_key(s);
       workers->write(&s);
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(o.period_s));
@@ -148,6 +150,7 @@ int main(int argc, char** argv) {
   for (auto& run : o.runs) {
     privflock::idl::RunProgress key;
     key.run_id(run);
+    privflock::dds::set_key(key);
     progress->dispose(&key, fdds::HANDLE_NIL);
   }
   progress->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
