@@ -1,6 +1,5 @@
 #include "common/dds.hpp"
 
-#include "common/atomic_file.hpp"  // fnv1a64
 #include "common/task_filter.hpp"
 
 #include <cstdlib>
@@ -312,7 +311,28 @@ fdds::Topic& Participant::progress_topic() {
   return topic(kProgressTopic, fdds::TypeSupport(new idl::RunProgressPubSubType()));
 }
 
-std::uint64_t status_key(std::string_view id) { return fnv1a64(id); }
+StatusKey status_key(std::string_view id) {
+  using u128 = unsigned __int128;
+  constexpr u128 kPrime = (u128{1} << 88) | 0x13b;
+  u128 h = (u128{0x6c62272e07bb0142ull} << 64) | 0x62b821756295c58dull;  // FNV-1a 128 offset basis
+  for (unsigned char c : id) {
+    h ^= c;
+    h *= kPrime;
+  }
+  StatusKey key;
+  for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(h >> (120 - 8 * i));
+  return key;
+}
+
+std::string key_hex(const StatusKey& key) {
+  static const char* const kHex = "0123456789abcdef";
+  std::string s;
+  for (auto b : key) {
+    s += kHex[b >> 4];
+    s += kHex[b & 15];
+  }
+  return s;
+}
 
 void set_key(idl::WorkerStatus& status) { status.worker_key(status_key(status.worker_id())); }
 void set_key(idl::RunProgress& progress) { progress.run_key(status_key(progress.run_id())); }

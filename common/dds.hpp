@@ -17,8 +17,8 @@
 // - workers and progress: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST depth 1, so a
 //   late joiner sees the current state of every worker / run at once. A worker
 //   disposes its instance on a clean exit. Keyed by worker_key / run_key, the
-//   FNV-1a 64 of the id (status_key()): a fixed-size key is its own key hash,
-//   so any vendor's reader can tell which instance a dispose is about.
+//   FNV-1a 128 of the id (status_key()): a 16-byte key is its own key hash, so
+//   any vendor's reader can tell which instance a dispose is about.
 // - Writers repair lost samples on a 100 ms heartbeat (default 3 s stalled batches).
 // - Endpoints announce no XTypes TypeInformation (docs/design.md "DDS": other
 //   vendors, Cyclone DDS 0.10 at least, reject 2.9.1's encoding of it and drop
@@ -27,6 +27,7 @@
 //   only ~19 results and bursts stalled delivery); deploy/fastdds/loopback.xml too.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <map>
 #include <mutex>
@@ -155,9 +156,13 @@ inline bool ok(const eprosima::fastrtps::types::ReturnCode_t& rc) {
 // A quoted DDS-SQL string parameter: 'text' (text must not hold a quote).
 std::string sql_quote(const std::string& text);
 
-// The instance key of a worker's status or a run's progress: FNV-1a 64 of the
-// worker / run id (idl/status.idl says why not the id itself).
-std::uint64_t status_key(std::string_view id);
+// The instance key of a worker's status or a run's progress: the FNV-1a 128
+// digest of the worker / run id, most significant byte first (idl/status.idl
+// says why not the id itself).
+using StatusKey = std::array<std::uint8_t, 16>;
+StatusKey status_key(std::string_view id);
+// A key as 32 lower-case hex digits.
+std::string key_hex(const StatusKey& key);
 // Set the key field from the id field; call before every write or dispose.
 void set_key(idl::WorkerStatus& status);
 void set_key(idl::RunProgress& progress);

@@ -7,6 +7,8 @@
 #include <map>
 #include <set>
 
+#include "common/dds.hpp"
+
 namespace privflock::monitor {
 
 namespace {
@@ -315,6 +317,7 @@ json snapshot_json(const MonitorState& st, int domain, TimePoint now, const std:
     if (!run_filter.empty() && id != run_filter) continue;
     const idl::RunProgress& p = r.progress;
     runs.push_back({{"run_id", p.run_id()},
+                    {"run_key", dds::key_hex(p.run_key())},
                     {"experiment_name", p.experiment_name()},
                     {"phase", to_string(p.phase())},
                     {"generation", p.generation()},
@@ -342,6 +345,7 @@ json snapshot_json(const MonitorState& st, int domain, TimePoint now, const std:
   for (auto& [id, e] : st.workers()) {
     const idl::WorkerStatus& s = e.status;
     workers.push_back({{"worker_id", s.worker_id()},
+                       {"worker_key", dds::key_hex(s.worker_key())},
                        {"host", s.host()},
                        {"pid", s.pid()},
                        {"version", s.version()},

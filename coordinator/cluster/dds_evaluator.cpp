@@ -164,8 +164,8 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
         // Another worker's instance, or a publisher of another layout
         // (idl/status.idl): its free slots would be booked to the wrong worker.
         if (mismatched_keys_.insert(st.worker_id()).second)
-          spdlog::warn("ignoring the status of worker '{}': its worker_key {:#018x} is not its id's FNV-1a 64 ({:#018x})",
-                       st.worker_id(), st.worker_key(), dds::status_key(st.worker_id()));
+          spdlog::warn("ignoring the status of worker '{}': its worker_key {} is not its id's FNV-1a 128 ({})",
+                       st.worker_id(), dds::key_hex(st.worker_key()), dds::key_hex(dds::status_key(st.worker_id())));
       } else {
         ledger_.record_status(worker_report(st, info), Clock::now());
       }

@@ -223,12 +223,13 @@ TEST(Wire, StatusTypesCdrRoundTrip) {
   EXPECT_EQ(cdr_round_trip<idl::RunProgressPubSubType>(p), p);
 }
 
-// Pins the status keys (idl/status.idl): FNV-1a 64 of the id, and the key hash
-// Fast DDS sends with a dispose is that key itself (big-endian, zero padded),
-// not an MD5 digest another vendor could not turn back into a key.
+// Pins the status keys (idl/status.idl): FNV-1a 128 of the id, and the key
+// hash Fast DDS sends with a dispose is that key itself, not an MD5 digest
+// another vendor could not turn back into a key.
 TEST(Wire, StatusKeysAreTheirOwnKeyHash) {
-  EXPECT_EQ(pdds::status_key(""), 0xcbf29ce484222325ull);  // FNV-1a 64 test vectors
-  EXPECT_EQ(pdds::status_key("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(pdds::key_hex(pdds::status_key("")), "6c62272e07bb014262b821756295c58d");  // FNV-1a 128 test vectors
+  EXPECT_EQ(pdds::key_hex(pdds::status_key("a")), "d228cb696f1a8caf78912b704e4a8964");
+  EXPECT_EQ(pdds::key_hex(pdds::status_key("foobar")), "343e1662793c64bf6f0d3597ba446f18");
   idl::WorkerStatus s;
   s.worker_id("lab-pc:4711-with-a-name-longer-than-sixteen-bytes");
   EXPECT_FALSE(pdds::key_matches(s));
@@ -238,9 +239,7 @@ TEST(Wire, StatusKeysAreTheirOwnKeyHash) {
   idl::WorkerStatusPubSubType type;
   eprosima::fastrtps::rtps::InstanceHandle_t handle;
   ASSERT_TRUE(type.getKey(&s, &handle, false));
-  unsigned char want[16] = {};
-  for (int i = 0; i < 8; ++i) want[i] = static_cast<unsigned char>(s.worker_key() >> (56 - 8 * i));
-  EXPECT_EQ(std::memcmp(handle.value, want, 16), 0);
+  EXPECT_EQ(std::memcmp(handle.value, s.worker_key().data(), 16), 0);
 
   idl::RunProgress p;
   p.run_id("tiny-20250101-120301-0123abcd");
@@ -250,6 +249,5 @@ TEST(Wire, StatusKeysAreTheirOwnKeyHash) {
   EXPECT_FALSE(pdds::key_matches(p));
   idl::RunProgressPubSubType progress_type;
   ASSERT_TRUE(progress_type.getKey(&p, &handle, false));
-  for (int i = 0; i < 8; ++i) want[i] = static_cast<unsigned char>(p.run_key() >> (56 - 8 * i));
-  EXPECT_EQ(std::memcmp(handle.value, want, 16), 0);
+  EXPECT_EQ(std::memcmp(handle.value, p.run_key().data(), 16), 0);
 }
