@@ -13,6 +13,8 @@ packages=(
   build-essential cmake ccache pkg-config git
   # DDS
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
+  # another vendor's DDS for the interoperability tests (tests/interop): Eclipse Cyclone DDS 0.10 and its idlc
+  cyclonedds-dev cyclonedds-tools
   # physics, maths, logging, config, command lines
   libbullet-dev libeigen3-dev libspdlog-dev nlohmann-json3-dev libcli11-dev
   # tests and benchmarks
