@@ -410,6 +410,15 @@ static int follow(int domain, const char *out_path) {
 
 /* ---- bridge ---- */
 
+/* Writes `sample` with its id field `*id_field` (a worker_id) replaced by `id`. */
+static void write_renamed(dds_entity_t writer, void *sample, char **id_field, const char *id, const char *what) {
+  char *saved = *id_field;
+  *id_field = (char *)id;
+  dds_return_t rc = dds_write(writer, sample);
+  *id_field = saved;
+  if (rc < 0) die(what, rc);
+}
+
 static int bridge(int domain_a, int domain_b, const char *name) {
   peer_t a, b;
   peer_init(&a, domain_a);
@@ -447,15 +456,8 @@ static int bridge(int domain_a, int domain_b, const char *name) {
             fprintf(stderr, "cyclone_peer: relaying worker '%s' (key %s) as '%s'\n", real_id, key_hex(real_key, hex),
                     name);
           }
-          char *id = st->worker_id;
-          st->worker_id = (char *)name;
-          uint8_t their_key[16];
-          memcpy(their_key, st->worker_key, 16);
           memcpy(st->worker_key, own_key, 16);
-          dds_return_t rc = dds_write(a_status, st);
-          st->worker_id = id;
-          memcpy(st->worker_key, their_key, 16);
-          if (rc < 0) die("write status", rc);
+          write_renamed(a_status, st, &st->worker_id, name, "write status");
           n_status++;
         }
       } else if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED && real_id[0] &&
@@ -480,11 +482,7 @@ static int bridge(int domain_a, int domain_b, const char *name) {
           fprintf(stderr, "cyclone_peer: task %" PRIu64 " before any worker status on domain %d: dropped\n",
                   t->task_id, domain_b);
         } else {
-          char *id = t->worker_id;
-          t->worker_id = real_id;
-          dds_return_t rc = dds_write(b_tasks, t);
-          t->worker_id = id;
-          if (rc < 0) die("write task", rc);
+          write_renamed(b_tasks, t, &t->worker_id, real_id, "write task");
           n_tasks++;
         }
       }
@@ -493,11 +491,7 @@ static int bridge(int domain_a, int domain_b, const char *name) {
     while (take_one(b_results, RESULTS, &s, &info)) {
       privflock_idl_FlightResult *r = &s.result;
       if (info.valid_data && real_id[0] && strcmp(r->worker_id, real_id) == 0) {
-        char *id = r->worker_id;
-        r->worker_id = (char *)name;
-        dds_return_t rc = dds_write(a_results, r);
-        r->worker_id = id;
-        if (rc < 0) die("write result", rc);
+        write_renamed(a_results, r, &r->worker_id, name, "write result");
         n_results++;
       }
       release(RESULTS, &s);
