@@ -265,6 +265,13 @@ Participant::~Participant() {
 fdds::Topic& Participant::topic(const std::string& name, fdds::TypeSupport type) {
   if (auto it = topics_.find(name); it != topics_.end()) return *it->second;
   register_type_objects();
+  // No PID_TYPE_INFORMATION in our endpoint announcements: 2.9.1 writes it in
+  // a pre-XTypes-1.3 layout that Cyclone DDS 0.10 rejects together with the
+  // whole announcement (cyclonedds issue #1583), so no Cyclone endpoint would
+  // ever match ours. Matching goes by type name; the TypeObjects stay
+  // registered above (content filters need them) and announced (PID_TYPE_OBJECT,
+  // which Cyclone skips).
+  type->auto_fill_type_information(false);
   if (!ok(type.register_type(participant_)) &&
       !participant_->find_type(type.get_type_name()).get())
     throw std::runtime_error("cannot register DDS type " + type.get_type_name());
@@ -303,6 +310,34 @@ fdds::Topic& Participant::workers_topic() {
 fdds::Topic& Participant::progress_topic() {
   return topic(kProgressTopic, fdds::TypeSupport(new idl::RunProgressPubSubType()));
 }
+
+StatusKey status_key(std::string_view id) {
+  using u128 = unsigned __int128;
+  constexpr u128 kPrime = (u128{1} << 88) | 0x13b;
+  u128 h = (u128{0x6c62272e07bb0142ull} << 64) | 0x62b821756295c58dull;  // FNV-1a 128 offset basis
+  for (unsigned char c : id) {
+    h ^= c;
+    h *= kPrime;
+  }
+  StatusKey key;
+  for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(h >> (120 - 8 * i));
+  return key;
+}
+
+std::string key_hex(const StatusKey& key) {
+  static const char* const kHex = "0123456789abcdef";
+  std::string s;
+  for (auto b : key) {
+    s += kHex[b >> 4];
+    s += kHex[b & 15];
+  }
+  return s;
+}
+
+void set_key(idl::WorkerStatus& status) { status.worker_key(status_key(status.worker_id())); }
+void set_key(idl::RunProgress& progress) { progress.run_key(status_key(progress.run_id())); }
+bool key_matches(const idl::WorkerStatus& status) { return status.worker_key() == status_key(status.worker_id()); }
+bool key_matches(const idl::RunProgress& progress) { return progress.run_key() == status_key(progress.run_id()); }
 
 std::string sql_quote(const std::string& text) {
   if (text.find('\'') != std::string::npos)

@@ -14,20 +14,27 @@
 //   most the advertised free slots in flight); a sample evicted unacknowledged
 //   would only cost a deadline re-dispatch. (run_id, task_id, attempt) in the
 //   payload identifies a sample; the coordinator deduplicates.
-// - workers (key worker_id) and progress (key run_id): RELIABLE +
-//   TRANSIENT_LOCAL, KEEP_LAST depth 1, so a late joiner sees the current state
-//   of every worker / run at once. A worker disposes its instance on a clean exit.
+// - workers and progress: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST depth 1, so a
+//   late joiner sees the current state of every worker / run at once. A worker
+//   disposes its instance on a clean exit. Keyed by worker_key / run_key, the
+//   FNV-1a 128 of the id (status_key()): a 16-byte key is its own key hash, so
+//   any vendor's reader can tell which instance a dispose is about.
 // - Writers repair lost samples on a 100 ms heartbeat (default 3 s stalled batches).
+// - Endpoints announce no XTypes TypeInformation (docs/design.md "DDS": other
+//   vendors, Cyclone DDS 0.10 at least, reject 2.9.1's encoding of it and drop
+//   the endpoint); matching is by type name.
 // - Built-in loopback transports use a 16 MiB SHM segment (default 512 KiB holds
 //   only ~19 results and bursts stalled delivery); deploy/fastdds/loopback.xml too.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <map>
 #include <mutex>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -37,6 +44,7 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <privflock_idl/status.h>
 
 namespace privflock::dds {
 
@@ -109,7 +117,8 @@ class Participant {
   int domain() const { return domain_; }
 
   // The topic `name` of `type` (registered on first use), created once.
-  // Registers the IDL TypeObjects first, so content filters work.
+  // Registers the IDL TypeObjects first, so content filters work. Its
+  // endpoints announce no TypeInformation (Cyclone DDS 0.10 rejects 2.9.1's).
   fdds::Topic& topic(const std::string& name, fdds::TypeSupport type);
   // A content-filtered view of `base` (created once per `name`), with the
   // built-in SQL filter or the filter class `filter_class`. Throws
@@ -146,5 +155,19 @@ inline bool ok(const eprosima::fastrtps::types::ReturnCode_t& rc) {
 
 // A quoted DDS-SQL string parameter: 'text' (text must not hold a quote).
 std::string sql_quote(const std::string& text);
+
+// The instance key of a worker's status or a run's progress: the FNV-1a 128
+// digest of the worker / run id, most significant byte first (idl/status.idl
+// says why not the id itself).
+using StatusKey = std::array<std::uint8_t, 16>;
+StatusKey status_key(std::string_view id);
+// A key as 32 lower-case hex digits.
+std::string key_hex(const StatusKey& key);
+// Set the key field from the id field; call before every write or dispose.
+void set_key(idl::WorkerStatus& status);
+void set_key(idl::RunProgress& progress);
+// True when the sample's key field is its id's status_key().
+bool key_matches(const idl::WorkerStatus& status);
+bool key_matches(const idl::RunProgress& progress);
 
 }  // namespace privflock::dds
