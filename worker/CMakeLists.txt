@@ -4,6 +4,7 @@ add_library(privflock_worker STATIC
   trajectory.cpp
   controllers.cpp
   formation.cpp
+  neighbour_grid.cpp
   metrics.cpp
   physics_world.cpp
   simulator.cpp

@@ -1,6 +1,11 @@
 #include "worker/controllers.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <bit>
+#include <cstdint>
+#include <tuple>
+#include <utility>
 
 namespace privflock {
 
@@ -102,29 +107,66 @@ Vec3 leader_command(std::span<const Vec3> p, std::span<const Vec3> v, int leader
 }
 
 FlockController::FlockController(const ReynoldsParams& follower, const ReynoldsParams& leader,
-                                 double omega)
-    : follower_(follower), leader_(leader), omega_(omega) {}
+                                 double omega, NeighbourSearch search)
+    : follower_(follower), leader_(leader), omega_(omega), search_(search) {}
+
+// Below this many robots the all-pairs pass is as cheap as binning them.
+constexpr int kGridMinRobots = 24;
+// Above this share of N² block candidates (each robot's 3x3x3 block summed
+// over robots), the grid prunes too little to pay for itself (automatic).
+constexpr double kGridMaxBlockShare = 0.5;
 
 void FlockController::commands(std::span<const Vec3> p, std::span<const Vec3> v, int leader,
                                const Vec3& leader_target_W, std::span<Vec3> cmd) {
+  const bool try_grid = search_ == NeighbourSearch::grid ||
+                        (search_ == NeighbourSearch::automatic && count_of(p) >= kGridMinRobots);
+  if (try_grid && commands_grid(p, v, leader, leader_target_W, cmd)) return;
+  commands_all_pairs(p, v, leader, leader_target_W, cmd);
+}
+
+Vec3 FlockController::finish(int i, int leader, const Vec3& leader_target_W, std::span<const Vec3> p,
+                             std::span<const Vec3> v, const Vec3& sep_sum, int sep_n, const Vec3& ali_sum, int ali_n,
+                             const Vec3& coh_sum, int coh_n) const {
+  const ReynoldsParams& prm = (i == leader) ? leader_ : follower_;
+  const Vec3 sep = finish_separation(sep_sum, sep_n, prm.pos2v_scale);
+  const Vec3 ali = finish_alignment(ali_sum, ali_n, v[i]);
+  const Vec3 coh = finish_cohesion(coh_sum, coh_n, p[i], prm.pos2v_scale);
+  if (i == leader) {
+    const Vec3 pursuit = normalized(leader_target_W - p[i]) * omega_;
+    return combine_leader(prm, pursuit, sep, ali, coh);
+  }
+  return combine(prm, sep, ali, coh);
+}
+
+// One pass over robot pairs (a, b), a < b, outer index ascending: robot i
+// receives contributions from j < i, then itself (alignment/cohesion), then
+// j > i, in index order. partners(a, f) calls f(b) for b > a ascending: every
+// b (the all-pairs pass) or the candidates of a's block (the grid pass, which
+// leaves out pairs no test can pass). A class's alignment / cohesion term with
+// `all` set is left out here (the caller sets it to the flock-wide sum).
+template <class Partners>
+void FlockController::pair_pass(std::span<const Vec3> p, std::span<const Vec3> v, int leader, const Terms& follower,
+                                const Terms& lead, Partners&& partners) {
   const int n = count_of(p);
   acc_.assign(static_cast<std::size_t>(n), Accum{});
-  // Pairs (a, b), a < b, outer index ascending: robot i receives contributions
-  // from j < i, then itself (alignment/cohesion), then j > i, in index order.
   for (int a = 0; a < n; ++a) {
-    const ReynoldsParams& pa = (a == leader) ? leader_ : follower_;
+    const Terms& ta = (a == leader) ? lead : follower;
     Accum& A = acc_[a];
-    A.ali += v[a];
-    ++A.ali_n;
-    A.coh += p[a];
-    ++A.coh_n;
-    for (int b = a + 1; b < n; ++b) {
-      const ReynoldsParams& pb = (b == leader) ? leader_ : follower_;
+    if (!ta.ali_all) {
+      A.ali += v[a];
+      ++A.ali_n;
+    }
+    if (!ta.coh_all) {
+      A.coh += p[a];
+      ++A.coh_n;
+    }
+    partners(a, [&](int b) {
+      const Terms& tb = (b == leader) ? lead : follower;
       Accum& B = acc_[b];
       const Vec3 diff = p[a] - p[b];  // a away from b
       const double d2 = norm2(diff);
-      const bool sep_a = d2 < pa.sep_cutoff_m * pa.sep_cutoff_m;
-      const bool sep_b = d2 < pb.sep_cutoff_m * pb.sep_cutoff_m;
+      const bool sep_a = d2 < ta.sep2;
+      const bool sep_b = d2 < tb.sep2;
       if (d2 > 0.0 && (sep_a || sep_b)) {
         const double inv_d = 1.0 / std::sqrt(d2);
         if (sep_a) {
@@ -136,36 +178,109 @@ void FlockController::commands(std::span<const Vec3> p, std::span<const Vec3> v,
           ++B.sep_n;
         }
       }
-      if (d2 <= pa.ali_radius_m * pa.ali_radius_m) {
+      if (!ta.ali_all && d2 <= ta.ali2) {
         A.ali += v[b];
         ++A.ali_n;
       }
-      if (d2 <= pb.ali_radius_m * pb.ali_radius_m) {
+      if (!tb.ali_all && d2 <= tb.ali2) {
         B.ali += v[a];
         ++B.ali_n;
       }
-      if (d2 <= pa.coh_radius_m * pa.coh_radius_m) {
+      if (!ta.coh_all && d2 <= ta.coh2) {
         A.coh += p[b];
         ++A.coh_n;
       }
-      if (d2 <= pb.coh_radius_m * pb.coh_radius_m) {
+      if (!tb.coh_all && d2 <= tb.coh2) {
         B.coh += p[a];
         ++B.coh_n;
       }
-    }
+    });
   }
-  for (int i = 0; i < n; ++i) {
-    const ReynoldsParams& prm = (i == leader) ? leader_ : follower_;
-    const Accum& A = acc_[i];
-    const Vec3 sep = finish_separation(A.sep, A.sep_n, prm.pos2v_scale);
-    const Vec3 ali = finish_alignment(A.ali, A.ali_n, v[i]);
-    const Vec3 coh = finish_cohesion(A.coh, A.coh_n, p[i], prm.pos2v_scale);
-    if (i == leader) {
-      const Vec3 pursuit = normalized(leader_target_W - p[i]) * omega_;
-      cmd[i] = combine_leader(prm, pursuit, sep, ali, coh);
-    } else {
-      cmd[i] = combine(prm, sep, ali, coh);
+}
+
+FlockController::Terms FlockController::terms_of(const ReynoldsParams& prm) {
+  return {prm.sep_cutoff_m * prm.sep_cutoff_m, prm.ali_radius_m * prm.ali_radius_m,
+          prm.coh_radius_m * prm.coh_radius_m, false, false};
+}
+
+bool FlockController::commands_grid(std::span<const Vec3> p, std::span<const Vec3> v, int leader,
+                                    const Vec3& leader_target_W, std::span<Vec3> cmd) {
+  const int n = count_of(p);
+  if (n == 0) return true;
+  Vec3 lo = p[0], hi = p[0];
+  for (const Vec3& q : p) {
+    if (!is_finite(q)) return false;
+    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y), std::min(lo.z, q.z)};
+    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y), std::max(hi.z, q.z)};
+  }
+  // No pair is farther apart than the bounding box's diagonal; the margin
+  // covers the rounding of every pair's squared distance.
+  const double diag2 = norm2(hi - lo) * (1.0 + 1e-9);
+  const bool has_leader = leader >= 0 && leader < n;
+  const bool has_followers = n > (has_leader ? 1 : 0);
+  Terms follower = terms_of(follower_), lead = terms_of(leader_);
+  double reach = 0;  // the largest distance a test must still see
+  bool need_ali_sum = false, need_coh_sum = false;
+  for (auto [t, prm, present] : {std::tuple{&follower, &follower_, has_followers}, {&lead, &leader_, has_leader}}) {
+    if (!present) continue;
+    t->ali_all = diag2 <= t->ali2;
+    t->coh_all = diag2 <= t->coh2;
+    reach = std::max(reach, prm->sep_cutoff_m);
+    if (t->ali_all) need_ali_sum = true; else reach = std::max(reach, prm->ali_radius_m);
+    if (t->coh_all) need_coh_sum = true; else reach = std::max(reach, prm->coh_radius_m);
+  }
+  if (!grid_.build(p, reach, std::max(27, 8 * n))) return false;
+  // The blocks' candidates against the all-pairs pass's N² / 2 pairs.
+  if (search_ == NeighbourSearch::automatic &&
+      static_cast<double>(grid_.block_pairs()) > kGridMaxBlockShare * static_cast<double>(n) * n) {
+    return false;
+  }
+  // Candidates b > a of a's block, ascending: a bit per robot.
+  const std::size_t words = static_cast<std::size_t>(n + 63) / 64;
+  bits_.assign(words, 0);
+  pair_pass(p, v, leader, follower, lead, [&](int a, auto&& f) {
+    std::size_t last = 0;
+    grid_.for_block(grid_.member_cell(a), [&](int b) {
+      if (b <= a) return;
+      const auto w = static_cast<std::size_t>(b) / 64;
+      bits_[w] |= std::uint64_t{1} << (b % 64);
+      last = std::max(last, w);
+    });
+    for (std::size_t w = static_cast<std::size_t>(a) / 64; w <= last; ++w) {
+      std::uint64_t word = bits_[w];
+      bits_[w] = 0;
+      while (word != 0) {
+        f(static_cast<int>(w * 64) + std::countr_zero(word));
+        word &= word - 1;
+      }
     }
+  });
+  // Flock-wide sums in index order: every robot's all-pairs sum when its
+  // radius covers every pair.
+  Vec3 ali_all_sum, coh_all_sum;
+  if (need_ali_sum)
+    for (const Vec3& vj : v.first(static_cast<std::size_t>(n))) ali_all_sum += vj;
+  if (need_coh_sum)
+    for (const Vec3& pj : p) coh_all_sum += pj;
+  for (int i = 0; i < n; ++i) {
+    Accum& A = acc_[i];
+    const Terms& t = (i == leader) ? lead : follower;
+    if (t.ali_all) A.ali = ali_all_sum, A.ali_n = n;
+    if (t.coh_all) A.coh = coh_all_sum, A.coh_n = n;
+    cmd[i] = finish(i, leader, leader_target_W, p, v, A.sep, A.sep_n, A.ali, A.ali_n, A.coh, A.coh_n);
+  }
+  return true;
+}
+
+void FlockController::commands_all_pairs(std::span<const Vec3> p, std::span<const Vec3> v, int leader,
+                                         const Vec3& leader_target_W, std::span<Vec3> cmd) {
+  const int n = count_of(p);
+  pair_pass(p, v, leader, terms_of(follower_), terms_of(leader_), [n](int a, auto&& f) {
+    for (int b = a + 1; b < n; ++b) f(b);
+  });
+  for (int i = 0; i < n; ++i) {
+    const Accum& A = acc_[i];
+    cmd[i] = finish(i, leader, leader_target_W, p, v, A.sep, A.sep_n, A.ali, A.ali_n, A.coh, A.coh_n);
   }
 }
 

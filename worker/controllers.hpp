@@ -17,10 +17,12 @@
 // agree bit for bit.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
 #include "common/chromosome.hpp"
+#include "worker/neighbour_grid.hpp"
 #include "worker/vec3.hpp"
 
 namespace privflock {
@@ -55,18 +57,41 @@ Vec3 follower_command(std::span<const Vec3> p, std::span<const Vec3> v, int i,
 Vec3 leader_command(std::span<const Vec3> p, std::span<const Vec3> v, int leader,
                     const ReynoldsParams& prm, const Vec3& target_W, double omega);
 
-// All robots' commands in one pass over the robot pairs (O(N^2 / 2) distances,
-// no allocation after the first call for a given N). Equal, bit for bit, to
-// calling follower_command / leader_command per robot.
+// All robots' commands, equal bit for bit to calling follower_command /
+// leader_command per robot; no allocation after the first call for a given N.
+// The all-pairs path makes one pass over the robot pairs (N (N - 1) / 2
+// distances). The grid path (NeighbourSearch::grid, and automatic for large
+// flocks where it prunes) visits each robot's 3x3x3 block of cells of width
+// >= the largest radius it still has to test, in increasing robot index; an
+// alignment or cohesion radius that covers the flock's bounding box covers
+// every pair, so that term is the flock-wide sum in index order, computed once.
 class FlockController {
  public:
-  FlockController(const ReynoldsParams& follower, const ReynoldsParams& leader, double omega);
+  FlockController(const ReynoldsParams& follower, const ReynoldsParams& leader, double omega,
+                  NeighbourSearch search = NeighbourSearch::automatic);
 
   // cmd[i] = commanded velocity of robot i; leader < 0 means no leader.
   void commands(std::span<const Vec3> p, std::span<const Vec3> v, int leader,
                 const Vec3& leader_target_W, std::span<Vec3> cmd);
 
  private:
+  void commands_all_pairs(std::span<const Vec3> p, std::span<const Vec3> v, int leader, const Vec3& leader_target_W,
+                          std::span<Vec3> cmd);
+  // false: the grid would not prune (automatic only) or a position is not finite.
+  bool commands_grid(std::span<const Vec3> p, std::span<const Vec3> v, int leader, const Vec3& leader_target_W,
+                     std::span<Vec3> cmd);
+  // A class's squared cut-off and radii; *_all: that term covers every pair.
+  struct Terms {
+    double sep2, ali2, coh2;
+    bool ali_all, coh_all;
+  };
+  static Terms terms_of(const ReynoldsParams& prm);
+  template <class Partners>
+  void pair_pass(std::span<const Vec3> p, std::span<const Vec3> v, int leader, const Terms& follower,
+                 const Terms& lead, Partners&& partners);
+  Vec3 finish(int i, int leader, const Vec3& leader_target_W, std::span<const Vec3> p, std::span<const Vec3> v,
+              const Vec3& sep, int sep_n, const Vec3& ali, int ali_n, const Vec3& coh, int coh_n) const;
+
   struct Accum {
     Vec3 sep;
     int sep_n = 0;
@@ -78,7 +103,10 @@ class FlockController {
   ReynoldsParams follower_;
   ReynoldsParams leader_;
   double omega_;
+  NeighbourSearch search_;
   std::vector<Accum> acc_;
+  NeighbourGrid grid_;
+  std::vector<std::uint64_t> bits_;  // a bit per robot: block candidates
 };
 
 }  // namespace privflock

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/flight.hpp"
+#include "worker/neighbour_grid.hpp"
 #include "worker/vec3.hpp"
 
 namespace privflock {
@@ -40,6 +41,17 @@ void nearest_flying_distances(std::span<const Vec3> p, std::span<const std::uint
 // `scratch` is resized to N ints (reuse it to avoid allocation).
 bool proximity_connected(std::span<const Vec3> p, double range_m, std::vector<int>& scratch);
 
+// The same three through a cell list (worker/neighbour_grid.hpp), equal bit
+// for bit: a nearest-neighbour search widens ring by ring around a robot's
+// cell until no robot beyond can be nearer; a graph edge needs the 3x3x3
+// block of cells at least range_m wide. The flying distances take `nn`, the
+// nearest-neighbour distances, for a robot with no other robot flying.
+void nearest_neighbour_distances(std::span<const Vec3> p, std::span<double> out, NeighbourGrid& grid);
+void nearest_flying_distances(std::span<const Vec3> p, std::span<const std::uint8_t> crashed,
+                              std::span<const double> nn, std::span<double> out, NeighbourGrid& grid,
+                              std::vector<int>& scratch);
+bool proximity_connected(std::span<const Vec3> p, double range_m, std::vector<int>& scratch, NeighbourGrid& grid);
+
 // Mean and population variance (two-pass); NaN for an empty span.
 struct MeanVar {
   double mean;
@@ -51,8 +63,9 @@ MeanVar mean_var(std::span<const double> x);
 // does not allocate while at most `expected_samples` samples are added.
 class MetricsAccumulator {
  public:
+  // `search`: the neighbourhood loops' path (all give the same statistics).
   MetricsAccumulator(int robots, double sensing_range_m, int expected_samples,
-                     double epsilon = kAlignmentEpsilon);
+                     double epsilon = kAlignmentEpsilon, NeighbourSearch search = NeighbourSearch::automatic);
 
   // `crashed` (N flags, or empty: none) marks robots out of the flock: the
   // spacing statistics measure every robot's distance to the nearest robot
@@ -70,7 +83,9 @@ class MetricsAccumulator {
   double epsilon_;
   std::vector<double> alignment_, speed_, spacing_, spacing_var_, tracking_;
   std::vector<double> nn_, flying_nn_;  // per-robot scratch
-  std::vector<int> graph_scratch_;
+  std::vector<int> graph_scratch_, members_scratch_;
+  NeighbourSearch search_;
+  NeighbourGrid grid_;
   double min_separation_m_;
   int connected_samples_ = 0;
 };

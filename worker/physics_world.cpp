@@ -292,24 +292,46 @@ void PhysicsWorld::free_flight_step() {
   }
 }
 
+namespace {
+
+// The shortest time in which a gap (m) can close at a closing speed (m/s) that
+// may grow with an acceleration (m/s²).
+double time_to_close(double gap, double speed, double accel) {
+  if (gap <= 0) return 0.0;
+  if (accel <= 0) return speed > 0 ? gap / speed : INFINITY;
+  return (std::sqrt(speed * speed + 2.0 * accel * gap) - speed) / accel;
+}
+
+// Below this many robots the all-pairs bound is as cheap as binning them.
+constexpr int kGridMinRobots = 24;
+
+}  // namespace
+
 // Contact is impossible while every gap (pair: centre distance - 2 r; ground:
 // altitude - r, less the margin) exceeds what the bodies can close: speed t +
-// acceleration t² / 2 each. The O(N²) check runs again only when the closest
-// gap could have closed.
+// acceleration t² / 2 each. The check runs again only when the closest gap
+// could have closed.
 bool PhysicsWorld::contact_possible() {
   if (free_steps_left_ > 0) {
     --free_steps_left_;
     return false;
   }
   if (contact_points_) return true;  // Bullet holds contacts from the last step: it keeps the step
+  const bool grid = search_ == NeighbourSearch::grid ||
+                    (search_ == NeighbourSearch::automatic && robots() >= kGridMinRobots);
+  double min_t = grid ? earliest_contact_grid() : INFINITY;
+  if (!grid || std::isnan(min_t)) min_t = earliest_contact_all_pairs();
+  // One step is taken now: free for the whole of it only if no gap closes within it.
+  const double steps = min_t / dt_s_;
+  if (!(steps > 2.0)) return true;
+  free_steps_left_ = steps > 1e6 ? 1000000 : static_cast<long>(steps) - 2;
+  return false;
+}
+
+double PhysicsWorld::earliest_contact_all_pairs() const {
   const auto& bodies = impl_->bodies;
   const std::size_t n = bodies.size();
   double min_t = INFINITY;  // earliest time any gap could close (s)
-  auto time_to_close = [](double gap, double speed, double accel) {
-    if (gap <= 0) return 0.0;
-    if (accel <= 0) return speed > 0 ? gap / speed : INFINITY;
-    return (std::sqrt(speed * speed + 2.0 * accel * gap) - speed) / accel;
-  };
   for (std::size_t i = 0; i < n; ++i) {
     const btRigidBody& a = *bodies[i];
     const bool a_static = a.isStaticObject();
@@ -326,11 +348,70 @@ bool PhysicsWorld::contact_possible() {
       min_t = std::min(min_t, time_to_close(gap, va + b.getLinearVelocity().length(), aa + ab));
     }
   }
-  // One step is taken now: free for the whole of it only if no gap closes within it.
-  const double steps = min_t / dt_s_;
-  if (!(steps > 2.0)) return true;
-  free_steps_left_ = steps > 1e6 ? 1000000 : static_cast<long>(steps) - 2;
-  return false;
+  return min_t;
+}
+
+// The same minimum over the same terms (each pair i < j computed exactly as
+// above; a minimum does not depend on the order), visiting for each robot the
+// cells ring by ring until no robot beyond can close its gap sooner than the
+// earliest time so far: beyond ring k a robot is more than ring_gap(k) away,
+// no faster than the fastest robot and accelerating at most max_accel_mps2_.
+double PhysicsWorld::earliest_contact_grid() {
+  const auto& bodies = impl_->bodies;
+  const std::size_t n = bodies.size();
+  positions_.resize(n);
+  speeds_.resize(n);
+  double min_t = INFINITY;
+  double v_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const btRigidBody& a = *bodies[i];
+    const btVector3& pa = a.getWorldTransform().getOrigin();
+    positions_[i] = {pa.x(), pa.y(), pa.z()};
+    speeds_[i] = a.getLinearVelocity().length();
+    v_max = std::max(v_max, speeds_[i]);
+    if (!a.isStaticObject())
+      min_t = std::min(min_t, time_to_close(pa.z() - radius_m_ - kContactMarginM, std::fabs(a.getLinearVelocity().z()),
+                                            max_accel_mps2_));
+  }
+  auto decided = [&] { return !(min_t / dt_s_ > 2.0); };  // contact_possible's test: true from here on
+  if (decided()) return min_t;
+  if (!grid_.build(positions_, 2.0 * radius_m_ + kContactMarginM, static_cast<int>(n))) return NAN;
+  auto visit = [&](std::size_t i, int ring) {
+    const btRigidBody& a = *bodies[i];
+    const bool a_static = a.isStaticObject();
+    const btVector3& pa = a.getWorldTransform().getOrigin();
+    const double va = speeds_[i];
+    const double aa = a_static ? 0.0 : max_accel_mps2_;
+    grid_.for_ring(grid_.member_cell(static_cast<int>(i)), ring, [&](int jj) {
+      const auto j = static_cast<std::size_t>(jj);
+      if (j <= i) return;
+      const btRigidBody& b = *bodies[j];
+      if (a_static && b.isStaticObject()) return;
+      const double gap = (b.getWorldTransform().getOrigin() - pa).length() - 2.0 * radius_m_ - kContactMarginM;
+      const double ab = b.isStaticObject() ? 0.0 : max_accel_mps2_;
+      min_t = std::min(min_t, time_to_close(gap, va + speeds_[j], aa + ab));
+    });
+  };
+  // The soonest robot i can close a gap with a robot beyond ring k (the
+  // margin on the distance dwarfs the rounding of either time).
+  auto beyond = [&](std::size_t i, int k) {
+    const double aa = bodies[i]->isStaticObject() ? 0.0 : max_accel_mps2_;
+    const double gap = grid_.ring_gap(k) * (1.0 - 1e-9) - 2.0 * radius_m_ - kContactMarginM;
+    return time_to_close(gap, speeds_[i] + v_max, aa + max_accel_mps2_);
+  };
+  // The 3x3x3 blocks first, so that the earliest time is near its final
+  // value before the wider searches it bounds.
+  for (std::size_t i = 0; i < n; ++i) {
+    visit(i, 0);
+    visit(i, 1);
+    if (decided()) return min_t;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const int last = grid_.last_ring(grid_.member_cell(static_cast<int>(i)));
+    for (int k = 2; k <= last && !(beyond(i, k - 1) > min_t); ++k) visit(i, k);
+    if (decided()) return min_t;
+  }
+  return min_t;
 }
 
 std::size_t PhysicsWorld::pair_index(int a, int b) const {

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "common/config.hpp"
+#include "worker/neighbour_grid.hpp"
 #include "worker/robot_model.hpp"
 #include "worker/vec3.hpp"
 
@@ -63,8 +64,14 @@ class PhysicsWorld {
 
   // Steps Bullet took (the rest were free flight).
   long bullet_steps() const { return bullet_steps_; }
+  // Steps ahead that the last bound showed to be contact-free.
+  long free_steps_ahead() const { return free_steps_left_; }
   // true: every step goes to Bullet (the reference for the shortcut's test).
   void set_always_bullet(bool on) { always_bullet_ = on; }
+  // How the free-flight bound finds the closest pairs: all pairs, or the
+  // cells around each robot (the same bound, bit for bit, so the same steps
+  // go to Bullet).
+  void set_neighbour_search(NeighbourSearch s) { search_ = s; }
 
   // Robot-robot contact onsets since construction: a pair starts a contact
   // when its manifold first holds a penetrating point (distance <= 0) and
@@ -82,6 +89,12 @@ class PhysicsWorld {
   // Whether a contact is possible within the next step; refreshes the bound
   // on how many more steps are surely contact-free.
   bool contact_possible();
+  // The earliest time any gap could close (s), over every robot pair and
+  // robot-ground gap. The grid version may stop early once the time is at
+  // most two steps (then only that matters), or return INFINITY when a
+  // position is not finite and the caller must use the all-pairs one.
+  double earliest_contact_all_pairs() const;
+  double earliest_contact_grid();
   void free_flight_step();
 
   std::unique_ptr<Impl> impl_;
@@ -92,6 +105,10 @@ class PhysicsWorld {
   long bullet_steps_ = 0;
   long free_steps_left_ = 0;  // steps surely without contact (from the last bound)
   bool always_bullet_ = false;
+  NeighbourSearch search_ = NeighbourSearch::automatic;
+  NeighbourGrid grid_;
+  std::vector<Vec3> positions_;  // grid scratch
+  std::vector<double> speeds_;
   bool contact_points_ = false;  // some manifold held a contact point after the last step
   std::vector<std::pair<int, int>> touching_;
   int onsets_ = 0;

@@ -190,9 +190,11 @@ void Flight::set_up() {
 
   world_ = std::make_unique<PhysicsWorld>(robot, start_, f_.physics_hz);
   world_->set_always_bullet(options_.always_bullet);
+  world_->set_neighbour_search(options_.neighbours);
   tracker_ = std::make_unique<LeaderTracker>(f_.trajectory, f_.trajectory_shape);
-  controller_ = std::make_unique<FlockController>(follower_params(g), leader_params(g), g.omega);
-  metrics_ = std::make_unique<MetricsAccumulator>(n_, f_.sensing_range_m, sched_.metric_samples);
+  controller_ = std::make_unique<FlockController>(follower_params(g), leader_params(g), g.omega, options_.neighbours);
+  metrics_ = std::make_unique<MetricsAccumulator>(n_, f_.sensing_range_m, sched_.metric_samples, kAlignmentEpsilon,
+                                                  options_.neighbours);
   result_.observation_samples = sched_.observation_samples;
   result_.observations.clear();
   result_.observations.reserve(static_cast<std::size_t>(sched_.observation_samples) * n * 3);

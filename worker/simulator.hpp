@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "common/flight.hpp"
+#include "worker/neighbour_grid.hpp"
 #include "worker/robot_model.hpp"
 #include "worker/vec3.hpp"
 
@@ -86,6 +87,9 @@ struct FlightTrace {
 // Thread-safe: flights share no state (one Bullet world per call).
 struct SimulatorOptions {
   bool always_bullet = false;  // hand every physics step to Bullet (no free-flight shortcut): tests and benchmarks
+  // The neighbourhood loops' path (controllers, metrics, the free-flight
+  // bound): all_pairs is the reference the cell lists are tested against.
+  NeighbourSearch neighbours = NeighbourSearch::automatic;
 };
 FlightResult simulate_flight(const FlightSpec& spec, FlightTrace* trace = nullptr, const SimulatorOptions& options = {});
 

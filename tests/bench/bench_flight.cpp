@@ -8,10 +8,13 @@
 // N = 100 at >= 150x.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <vector>
 
 #include "common/chromosome.hpp"
 #include "common/flight.hpp"
+#include "common/rng.hpp"
+#include "worker/controllers.hpp"
 #include "worker/formation.hpp"
 #include "worker/physics_world.hpp"
 #include "worker/simulator.hpp"
@@ -109,5 +112,32 @@ BENCHMARK(BM_BareWorld)
     ->Arg(100)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+
+namespace {
+// One controller tick for N robots on a jittered square lattice (spacing 3 m,
+// altitudes spread over 6 m), hand-tuned genes (radii 200 m: everyone sees
+// everyone) or GA-range radii (cut-off 3 m, radii 10 m); arg 2: 0 all pairs, 1 grid.
+void BM_FlockCommands(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const bool hand_tuned = state.range(1) == 0;
+  const auto search = state.range(2) == 0 ? NeighbourSearch::all_pairs : NeighbourSearch::grid;
+  Genes g = hand_tuned_genes(0.0, 0.0);
+  if (!hand_tuned) g.ali_radius_m = g.coh_radius_m = g.leader_ali_radius_m = g.leader_coh_radius_m = 10.0;
+  FlockController c(follower_params(g), leader_params(g), g.omega, search);
+  Rng rng(3);
+  const int side = static_cast<int>(std::ceil(std::sqrt(n)));
+  std::vector<Vec3> p, v(static_cast<std::size_t>(n)), cmd(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    p.push_back({3.0 * (i % side) + rng.uniform(-0.5, 0.5), 3.0 * (i / side) + rng.uniform(-0.5, 0.5),
+                 rng.uniform(6.0, 12.0)});
+  for (Vec3& vi : v) vi = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+  for (auto _ : state) {
+    c.commands(p, v, 0, {100, 0, 8}, cmd);
+    benchmark::DoNotOptimize(cmd.data());
+  }
+}
+}  // namespace
+BENCHMARK(BM_FlockCommands)->ArgsProduct({{9, 30, 100}, {0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
