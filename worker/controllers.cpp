@@ -124,7 +124,8 @@ void FlockController::commands(std::span<const Vec3> p, std::span<const Vec3> v,
   commands_all_pairs(p, v, leader, leader_target_W, cmd);
 }
 
-Vec3 FlockController::finish(int i, int leader, const Vec3& leader_target_W, std::span<const Vec3> p,
+// Inlined into both passes (the all-pairs pass of a small flock pays for a call).
+[[gnu::always_inline]] inline Vec3 FlockController::finish(int i, int leader, const Vec3& leader_target_W, std::span<const Vec3> p,
                              std::span<const Vec3> v, const Vec3& sep_sum, int sep_n, const Vec3& ali_sum, int ali_n,
                              const Vec3& coh_sum, int coh_n) const {
   const ReynoldsParams& prm = (i == leader) ? leader_ : follower_;
@@ -142,9 +143,10 @@ Vec3 FlockController::finish(int i, int leader, const Vec3& leader_target_W, std
 // receives contributions from j < i, then itself (alignment/cohesion), then
 // j > i, in index order. partners(a, f) calls f(b) for b > a ascending: every
 // b (the all-pairs pass) or the candidates of a's block (the grid pass, which
-// leaves out pairs no test can pass). A class's alignment / cohesion term with
-// `all` set is left out here (the caller sets it to the flock-wide sum).
-template <class Partners>
+// leaves out pairs no test can pass). With kMayCover, a class's alignment /
+// cohesion term with *_all set is left out (the caller sets it to the
+// flock-wide sum); the all-pairs pass computes every term.
+template <bool kMayCover, class Partners>
 void FlockController::pair_pass(std::span<const Vec3> p, std::span<const Vec3> v, int leader, const Terms& follower,
                                 const Terms& lead, Partners&& partners) {
   const int n = count_of(p);
@@ -152,11 +154,11 @@ void FlockController::pair_pass(std::span<const Vec3> p, std::span<const Vec3> v
   for (int a = 0; a < n; ++a) {
     const Terms& ta = (a == leader) ? lead : follower;
     Accum& A = acc_[a];
-    if (!ta.ali_all) {
+    if (!(kMayCover && ta.ali_all)) {
       A.ali += v[a];
       ++A.ali_n;
     }
-    if (!ta.coh_all) {
+    if (!(kMayCover && ta.coh_all)) {
       A.coh += p[a];
       ++A.coh_n;
     }
@@ -178,19 +180,19 @@ void FlockController::pair_pass(std::span<const Vec3> p, std::span<const Vec3> v
           ++B.sep_n;
         }
       }
-      if (!ta.ali_all && d2 <= ta.ali2) {
+      if (!(kMayCover && ta.ali_all) && d2 <= ta.ali2) {
         A.ali += v[b];
         ++A.ali_n;
       }
-      if (!tb.ali_all && d2 <= tb.ali2) {
+      if (!(kMayCover && tb.ali_all) && d2 <= tb.ali2) {
         B.ali += v[a];
         ++B.ali_n;
       }
-      if (!ta.coh_all && d2 <= ta.coh2) {
+      if (!(kMayCover && ta.coh_all) && d2 <= ta.coh2) {
         A.coh += p[b];
         ++A.coh_n;
       }
-      if (!tb.coh_all && d2 <= tb.coh2) {
+      if (!(kMayCover && tb.coh_all) && d2 <= tb.coh2) {
         B.coh += p[a];
         ++B.coh_n;
       }
@@ -238,7 +240,7 @@ bool FlockController::commands_grid(std::span<const Vec3> p, std::span<const Vec
   // Candidates b > a of a's block, ascending: a bit per robot.
   const std::size_t words = static_cast<std::size_t>(n + 63) / 64;
   bits_.assign(words, 0);
-  pair_pass(p, v, leader, follower, lead, [&](int a, auto&& f) {
+  pair_pass<true>(p, v, leader, follower, lead, [&](int a, auto&& f) {
     std::size_t last = 0;
     grid_.for_block(grid_.member_cell(a), [&](int b) {
       if (b <= a) return;
@@ -275,7 +277,7 @@ bool FlockController::commands_grid(std::span<const Vec3> p, std::span<const Vec
 void FlockController::commands_all_pairs(std::span<const Vec3> p, std::span<const Vec3> v, int leader,
                                          const Vec3& leader_target_W, std::span<Vec3> cmd) {
   const int n = count_of(p);
-  pair_pass(p, v, leader, terms_of(follower_), terms_of(leader_), [n](int a, auto&& f) {
+  pair_pass<false>(p, v, leader, terms_of(follower_), terms_of(leader_), [n](int a, auto&& f) {
     for (int b = a + 1; b < n; ++b) f(b);
   });
   for (int i = 0; i < n; ++i) {

@@ -86,7 +86,7 @@ class FlockController {
     bool ali_all, coh_all;
   };
   static Terms terms_of(const ReynoldsParams& prm);
-  template <class Partners>
+  template <bool kMayCover, class Partners>
   void pair_pass(std::span<const Vec3> p, std::span<const Vec3> v, int leader, const Terms& follower,
                  const Terms& lead, Partners&& partners);
   Vec3 finish(int i, int leader, const Vec3& leader_target_W, std::span<const Vec3> p, std::span<const Vec3> v,

@@ -87,8 +87,7 @@ double nearest_d2(std::span<const Vec3> p, const Vec3& q, int self, const Neighb
     grid.for_ring(c, k, [&](int j) {
       if (j != self) best = std::min(best, norm2(q - p[static_cast<std::size_t>(j)]));
     });
-    const double gap = grid.ring_gap(k);
-    if (best <= gap * gap) break;
+    if (best <= grid.ring_gap2(q, k)) break;
   }
   return best;
 }
@@ -151,8 +150,9 @@ MeanVar mean_var(std::span<const double> x) {
   return {mean, ss / static_cast<double>(x.size())};
 }
 
-// Below this many robots the all-pairs loops are as cheap as binning them.
-constexpr int kMetricsGridMinRobots = 24;
+// Below this many robots the all-pairs loops are as cheap as binning them
+// (measured: instructions per flight at N = 25, 50 and 100).
+constexpr int kMetricsGridMinRobots = 64;
 
 MetricsAccumulator::MetricsAccumulator(int robots, double sensing_range_m, int expected_samples,
                                        double epsilon, NeighbourSearch search)

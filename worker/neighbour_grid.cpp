@@ -1,5 +1,6 @@
 #include "worker/neighbour_grid.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -27,7 +28,7 @@ bool NeighbourGrid::build(std::span<const Vec3> p, double min_cell_m, int max_ce
   start_.assign(2, 0);
   min_width_ = std::numeric_limits<double>::infinity();
   if (count == 0) return true;
-  std::array<double, 3> hi{};
+  std::array<double, 3>& hi = hi_;
   for (std::size_t k = 0; k < count; ++k) {
     const Vec3& q = p[static_cast<std::size_t>(member(k))];
     if (!is_finite(q)) return false;
@@ -92,6 +93,17 @@ NeighbourGrid::Cell NeighbourGrid::cell_of(const Vec3& q) const {
     out[a] = !(t > 0.0) ? 0 : t >= static_cast<double>(n_[a] - 1) ? n_[a] - 1 : static_cast<int>(t);
   }
   return {out[0], out[1], out[2]};
+}
+
+double NeighbourGrid::ring_gap2(const Vec3& q, int k) const {
+  const std::array<double, 3> c{q.x, q.y, q.z};
+  double out2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double out = std::max({0.0, lo_[a] - c[a], c[a] - hi_[a]});
+    out2 += out * out;
+  }
+  const double gap = ring_gap(k);
+  return (out2 + gap * gap) * (1.0 - kWidthMargin);
 }
 
 int NeighbourGrid::last_ring(Cell c) const {

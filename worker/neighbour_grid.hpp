@@ -64,6 +64,11 @@ class NeighbourGrid {
   // Members in rings beyond k are farther than this from any point whose
   // (clamped) cell is the ring's centre.
   double ring_gap(int k) const { return k == 0 ? 0.0 : static_cast<double>(k) * min_width_; }
+  // A lower bound on the squared distance from q to any member in a ring
+  // beyond k around cell_of(q): ring_gap(k)² plus q's squared distance to the
+  // members' bounding box (for q outside it, on the differing axis the gap
+  // adds to q's distance outside the box), less a rounding margin.
+  double ring_gap2(const Vec3& q, int k) const;
   // Sum over members of the members in their 3x3x3 block (the grid's work for
   // a radius query from every member), for choosing it over the all-pairs loop.
   long block_pairs() const;
@@ -94,7 +99,7 @@ class NeighbourGrid {
     for (int k = start_[static_cast<std::size_t>(first_cell)]; k < end; ++k) f(items_[static_cast<std::size_t>(k)]);
   }
 
-  std::array<double, 3> lo_{};
+  std::array<double, 3> lo_{}, hi_{};
   std::array<double, 3> inv_width_{};  // cells per metre (0 on a one-cell axis of zero extent)
   std::array<int, 3> n_{1, 1, 1};
   double min_width_ = 0;  // over axes with more than one cell, less a rounding margin; +inf when there is none

@@ -359,6 +359,36 @@ double PhysicsWorld::earliest_contact_all_pairs() const {
 double PhysicsWorld::earliest_contact_grid() {
   const auto& bodies = impl_->bodies;
   const std::size_t n = bodies.size();
+  // The terms, computed exactly as earliest_contact_all_pairs does.
+  auto ground_time = [&](std::size_t i) {
+    const btRigidBody& a = *bodies[i];
+    return time_to_close(a.getWorldTransform().getOrigin().z() - radius_m_ - kContactMarginM,
+                         std::fabs(a.getLinearVelocity().z()), max_accel_mps2_);
+  };
+  auto pair_time = [&](std::size_t i, std::size_t j, double va, double vb) {  // i < j, not both static
+    const btRigidBody& a = *bodies[i];
+    const btRigidBody& b = *bodies[j];
+    const double gap =
+        (b.getWorldTransform().getOrigin() - a.getWorldTransform().getOrigin()).length() - 2.0 * radius_m_ - kContactMarginM;
+    const double aa = a.isStaticObject() ? 0.0 : max_accel_mps2_;
+    const double ab = b.isStaticObject() ? 0.0 : max_accel_mps2_;
+    return time_to_close(gap, va + vb, aa + ab);
+  };
+  auto decides = [&](double t) { return !(t / dt_s_ > 2.0); };  // contact_possible's test: true whatever comes after
+  // The term that decided the last check, first: a contact possible then often still is.
+  if (hint_a_ >= 0 && static_cast<std::size_t>(hint_a_) < n) {
+    const auto a = static_cast<std::size_t>(hint_a_);
+    double t = INFINITY;
+    if (hint_b_ < 0) {
+      if (!bodies[a]->isStaticObject()) t = ground_time(a);
+    } else if (static_cast<std::size_t>(hint_b_) < n) {
+      const auto b = static_cast<std::size_t>(hint_b_);
+      if (!(bodies[a]->isStaticObject() && bodies[b]->isStaticObject()))
+        t = pair_time(a, b, bodies[a]->getLinearVelocity().length(), bodies[b]->getLinearVelocity().length());
+    }
+    if (decides(t)) return t;
+  }
+  hint_a_ = hint_b_ = -1;
   positions_.resize(n);
   speeds_.resize(n);
   double min_t = INFINITY;
@@ -369,27 +399,34 @@ double PhysicsWorld::earliest_contact_grid() {
     positions_[i] = {pa.x(), pa.y(), pa.z()};
     speeds_[i] = a.getLinearVelocity().length();
     v_max = std::max(v_max, speeds_[i]);
-    if (!a.isStaticObject())
-      min_t = std::min(min_t, time_to_close(pa.z() - radius_m_ - kContactMarginM, std::fabs(a.getLinearVelocity().z()),
-                                            max_accel_mps2_));
+    if (a.isStaticObject()) continue;
+    min_t = std::min(min_t, ground_time(i));
+    if (decides(min_t)) {
+      hint_a_ = static_cast<int>(i);
+      return min_t;
+    }
   }
-  auto decided = [&] { return !(min_t / dt_s_ > 2.0); };  // contact_possible's test: true from here on
-  if (decided()) return min_t;
   if (!grid_.build(positions_, 2.0 * radius_m_ + kContactMarginM, static_cast<int>(n))) return NAN;
   auto visit = [&](std::size_t i, int ring) {
-    const btRigidBody& a = *bodies[i];
-    const bool a_static = a.isStaticObject();
-    const btVector3& pa = a.getWorldTransform().getOrigin();
+    const bool a_static = bodies[i]->isStaticObject();
     const double va = speeds_[i];
     const double aa = a_static ? 0.0 : max_accel_mps2_;
+    // A pair whose centres are farther apart than `reach` cannot close its gap
+    // before min_t (now, so neither later): skipped without its square root.
+    const double t = min_t;
+    const double reach = (2.0 * radius_m_ + kContactMarginM + (va + v_max) * t + 0.5 * (aa + max_accel_mps2_) * t * t) *
+                         (1.0 + 1e-9);
+    const double reach2 = std::isfinite(reach) ? reach * reach : INFINITY;
+    const Vec3& qa = positions_[i];
     grid_.for_ring(grid_.member_cell(static_cast<int>(i)), ring, [&](int jj) {
       const auto j = static_cast<std::size_t>(jj);
-      if (j <= i) return;
-      const btRigidBody& b = *bodies[j];
-      if (a_static && b.isStaticObject()) return;
-      const double gap = (b.getWorldTransform().getOrigin() - pa).length() - 2.0 * radius_m_ - kContactMarginM;
-      const double ab = b.isStaticObject() ? 0.0 : max_accel_mps2_;
-      min_t = std::min(min_t, time_to_close(gap, va + speeds_[j], aa + ab));
+      if (j <= i || norm2(positions_[j] - qa) > reach2) return;
+      if (a_static && bodies[j]->isStaticObject()) return;
+      const double tij = pair_time(i, j, va, speeds_[j]);
+      if (tij < min_t) {
+        min_t = tij;
+        hint_a_ = static_cast<int>(i), hint_b_ = jj;
+      }
     });
   };
   // The soonest robot i can close a gap with a robot beyond ring k (the
@@ -404,13 +441,14 @@ double PhysicsWorld::earliest_contact_grid() {
   for (std::size_t i = 0; i < n; ++i) {
     visit(i, 0);
     visit(i, 1);
-    if (decided()) return min_t;
+    if (decides(min_t)) return min_t;
   }
   for (std::size_t i = 0; i < n; ++i) {
     const int last = grid_.last_ring(grid_.member_cell(static_cast<int>(i)));
     for (int k = 2; k <= last && !(beyond(i, k - 1) > min_t); ++k) visit(i, k);
-    if (decided()) return min_t;
+    if (decides(min_t)) return min_t;
   }
+  hint_a_ = hint_b_ = -1;  // not decided: no hint
   return min_t;
 }
 

@@ -109,6 +109,7 @@ class PhysicsWorld {
   NeighbourGrid grid_;
   std::vector<Vec3> positions_;  // grid scratch
   std::vector<double> speeds_;
+  int hint_a_ = -1, hint_b_ = -1;  // the term that decided the last grid bound: robot, partner (-1: the ground)
   bool contact_points_ = false;  // some manifold held a contact point after the last step
   std::vector<std::pair<int, int>> touching_;
   int onsets_ = 0;
