@@ -2,11 +2,15 @@
 // velocities, 180 s flocking, 240 Hz physics) with the hand-tuned controller
 // for N = 9, 25, 50, 100, against a bare Bullet world with the same bodies and
 // step count (no controllers, sampling or metrics). The `rtf` counter is the
-// real-time factor: simulated seconds per wall-clock second.
+// real-time factor: simulated seconds per wall-clock second; `rtf_cpu` the
+// same per second of the thread's CPU time, which is what to compare on a
+// machine shared with other work (wall time then includes waiting for a core).
 //
 // Targets (one core): N = 9 at >= 2000x and within 1.25x of the bare world;
-// N = 100 at >= 150x.
+// N = 100 at >= 400x and within 1.25x of the bare world (issue 16).
 #include <benchmark/benchmark.h>
+
+#include <time.h>
 
 #include <cmath>
 #include <vector>
@@ -35,9 +39,22 @@ double flight_seconds(const FlightConfig& f) {
   return f.climb_s + f.random_velocity_s + f.flocking_s;
 }
 
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Sets rtf (per wall second) and rtf_cpu (per CPU second since cpu0_s).
+void set_rtf(benchmark::State& state, double simulated_s, double cpu0_s) {
+  state.counters["rtf"] = benchmark::Counter(simulated_s, benchmark::Counter::kIsRate);
+  state.counters["rtf_cpu"] = benchmark::Counter(simulated_s / (thread_cpu_s() - cpu0_s));
+}
+
 void BM_Flight(benchmark::State& state) {
   const FlightSpec spec = default_spec(static_cast<int>(state.range(0)));
   double simulated = 0.0;
+  const double cpu0 = thread_cpu_s();
   for (auto _ : state) {
     const FlightResult r = simulate_flight(spec);
     if (r.status != FlightStatus::ok) {
@@ -47,7 +64,7 @@ void BM_Flight(benchmark::State& state) {
     benchmark::DoNotOptimize(r.stats.alignment_mean);
     simulated += flight_seconds(spec.flight);
   }
-  state.counters["rtf"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  set_rtf(state, simulated, cpu0);
 }
 
 // As BM_Flight, but climbing to 8-12 m so that no robot scrapes the ground
@@ -58,6 +75,7 @@ void BM_FlightHighAltitude(benchmark::State& state) {
   spec.flight.min_altitude_m = 8.0;
   spec.flight.max_altitude_m = 12.0;
   double simulated = 0.0;
+  const double cpu0 = thread_cpu_s();
   for (auto _ : state) {
     const FlightResult r = simulate_flight(spec);
     if (r.status != FlightStatus::ok) {
@@ -67,7 +85,7 @@ void BM_FlightHighAltitude(benchmark::State& state) {
     benchmark::DoNotOptimize(r.stats.alignment_mean);
     simulated += flight_seconds(spec.flight);
   }
-  state.counters["rtf"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  set_rtf(state, simulated, cpu0);
 }
 
 // The same bodies (lattice at 3 m altitude, moving at 1 m/s), the same number of
@@ -81,6 +99,7 @@ void BM_BareWorld(benchmark::State& state) {
   for (Vec3& p : start) p.z = 3.0;
   const Vec3 hover{0.0, 0.0, f.robot.mass_kg * kGravityMps2};
   double simulated = 0.0;
+  const double cpu0 = thread_cpu_s();
   for (auto _ : state) {
     PhysicsWorld world(f.robot, start, f.physics_hz);
     world.set_always_bullet(true);
@@ -92,7 +111,7 @@ void BM_BareWorld(benchmark::State& state) {
     benchmark::DoNotOptimize(world.contact_onsets());
     simulated += flight_seconds(f);
   }
-  state.counters["rtf"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  set_rtf(state, simulated, cpu0);
 }
 
 }  // namespace
@@ -116,8 +135,9 @@ BENCHMARK(BM_BareWorld)
 
 namespace {
 // One controller tick for N robots on a jittered square lattice (spacing 3 m,
-// altitudes spread over 6 m), hand-tuned genes (radii 200 m: everyone sees
-// everyone) or GA-range radii (cut-off 3 m, radii 10 m); arg 2: 0 all pairs, 1 grid.
+// altitudes spread over 6 m). ga = 0: hand-tuned genes (radii 200 m: everyone
+// sees everyone); ga = 1: GA-range radii (cut-off 3 m, radii 10 m). grid = 0:
+// the all-pairs pass; grid = 1: the cell list.
 void BM_FlockCommands(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const bool hand_tuned = state.range(1) == 0;
@@ -138,6 +158,9 @@ void BM_FlockCommands(benchmark::State& state) {
   }
 }
 }  // namespace
-BENCHMARK(BM_FlockCommands)->ArgsProduct({{9, 30, 100}, {0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FlockCommands)
+    ->ArgsProduct({{9, 30, 100}, {0, 1}, {0, 1}})
+    ->ArgNames({"N", "ga", "grid"})
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
