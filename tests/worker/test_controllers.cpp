@@ -6,21 +6,13 @@
 #include <vector>
 
 #include "common/rng.hpp"
+#include "tests/worker/reynolds_params.hpp"
 #include "worker/controllers.hpp"
 
 namespace privflock {
 namespace {
 
-ReynoldsParams params(double cutoff = 3.0, double radius = 20.0) {
-  ReynoldsParams p;
-  p.sep_weight = 1.25;
-  p.ali_weight = 1.0;
-  p.coh_weight = 0.75;
-  p.sep_cutoff_m = cutoff;
-  p.ali_radius_m = radius;
-  p.coh_radius_m = radius;
-  return p;
-}
+ReynoldsParams params(double cutoff = 3.0, double radius = 20.0) { return test_reynolds_params(cutoff, radius, radius); }
 
 void expect_near(const Vec3& a, const Vec3& b, double tol = 1e-12) {
   EXPECT_NEAR(a.x, b.x, tol);

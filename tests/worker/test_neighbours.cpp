@@ -10,12 +10,15 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <vector>
 
+#include "common/atomic_file.hpp"
 #include "common/chromosome.hpp"
 #include "common/rng.hpp"
 #include "common/wire.hpp"
+#include "tests/worker/reynolds_params.hpp"
 #include "worker/controllers.hpp"
 #include "worker/formation.hpp"
 #include "worker/metrics.hpp"
@@ -26,13 +29,10 @@
 namespace privflock {
 namespace {
 
-// FNV-1a over bytes.
+// FNV-1a over bytes, from the start state the golden hashes below were taken with.
 struct Fnv {
   std::uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ull;
-  }
+  void bytes(const void* p, std::size_t n) { h = fnv1a64(std::string_view(static_cast<const char*>(p), n), h); }
   void f64(double x) { bytes(&x, sizeof x); }
   void i64(long long x) { bytes(&x, sizeof x); }
   void vec(const Vec3& v) { f64(v.x), f64(v.y), f64(v.z); }
@@ -241,16 +241,7 @@ bool same_bits(std::span<const double> a, std::span<const double> b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-ReynoldsParams reynolds(double cutoff, double ali, double coh) {
-  ReynoldsParams p;
-  p.sep_weight = 1.25;
-  p.ali_weight = 1.0;
-  p.coh_weight = 0.75;
-  p.sep_cutoff_m = cutoff;
-  p.ali_radius_m = ali;
-  p.coh_radius_m = coh;
-  return p;
-}
+ReynoldsParams reynolds(double cutoff, double ali, double coh) { return test_reynolds_params(cutoff, ali, coh); }
 
 const std::vector<int> kCounts{1, 2, 3, 9, 30, 100, 257};
 
