@@ -44,6 +44,10 @@ bool NeighbourGrid::build(std::span<const Vec3> p, double min_cell_m, int max_ce
     extent[a] = hi[a] - lo_[a];
     max_extent = std::max(max_extent, extent[a]);
   }
+  if (!std::isfinite(max_extent)) {  // coordinates near the double range: no grid
+    member_cells_.clear();
+    return false;
+  }
   const int cap = std::max(max_cells, 1);
   double h = std::max(min_cell_m * (1.0 + kWidthMargin), kMinCellM);
   h = std::max(h, max_extent / static_cast<double>(std::min(cap, kMaxCellsPerAxis)));

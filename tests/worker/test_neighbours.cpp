@@ -426,6 +426,8 @@ TEST(Neighbours, GridBlocksHoldEveryPairWithinTheRadius) {
   // Non-finite positions: no grid (callers fall back to all pairs).
   const std::vector<Vec3> bad{{0, 0, 0}, {std::numeric_limits<double>::quiet_NaN(), 0, 0}};
   EXPECT_FALSE(grid.build(bad, 1.0, 16));
+  const std::vector<Vec3> huge{{-1e308, 0, 0}, {1e308, 0, 0}};  // the extent overflows
+  EXPECT_FALSE(grid.build(huge, 1.0, 16));
 }
 
 }  // namespace
