@@ -292,24 +292,46 @@ void PhysicsWorld::free_flight_step() {
   }
 }
 
+namespace {
+
+// The shortest time in which a gap (m) can close at a closing speed (m/s) that
+// may grow with an acceleration (m/s²).
+double time_to_close(double gap, double speed, double accel) {
+  if (gap <= 0) return 0.0;
+  if (accel <= 0) return speed > 0 ? gap / speed : INFINITY;
+  return (std::sqrt(speed * speed + 2.0 * accel * gap) - speed) / accel;
+}
+
+// Below this many robots the all-pairs bound is as cheap as binning them.
+constexpr int kGridMinRobots = 24;
+
+}  // namespace
+
 // Contact is impossible while every gap (pair: centre distance - 2 r; ground:
 // altitude - r, less the margin) exceeds what the bodies can close: speed t +
-// acceleration t² / 2 each. The O(N²) check runs again only when the closest
-// gap could have closed.
+// acceleration t² / 2 each. The check runs again only when the closest gap
+// could have closed.
 bool PhysicsWorld::contact_possible() {
   if (free_steps_left_ > 0) {
     --free_steps_left_;
     return false;
   }
   if (contact_points_) return true;  // Bullet holds contacts from the last step: it keeps the step
+  const bool grid = search_ == NeighbourSearch::grid ||
+                    (search_ == NeighbourSearch::automatic && robots() >= kGridMinRobots);
+  double min_t = grid ? earliest_contact_grid() : INFINITY;
+  if (!grid || std::isnan(min_t)) min_t = earliest_contact_all_pairs();
+  // One step is taken now: free for the whole of it only if no gap closes within it.
+  const double steps = min_t / dt_s_;
+  if (!(steps > 2.0)) return true;
+  free_steps_left_ = steps > 1e6 ? 1000000 : static_cast<long>(steps) - 2;
+  return false;
+}
+
+double PhysicsWorld::earliest_contact_all_pairs() const {
   const auto& bodies = impl_->bodies;
   const std::size_t n = bodies.size();
   double min_t = INFINITY;  // earliest time any gap could close (s)
-  auto time_to_close = [](double gap, double speed, double accel) {
-    if (gap <= 0) return 0.0;
-    if (accel <= 0) return speed > 0 ? gap / speed : INFINITY;
-    return (std::sqrt(speed * speed + 2.0 * accel * gap) - speed) / accel;
-  };
   for (std::size_t i = 0; i < n; ++i) {
     const btRigidBody& a = *bodies[i];
     const bool a_static = a.isStaticObject();
@@ -326,11 +348,108 @@ bool PhysicsWorld::contact_possible() {
       min_t = std::min(min_t, time_to_close(gap, va + b.getLinearVelocity().length(), aa + ab));
     }
   }
-  // One step is taken now: free for the whole of it only if no gap closes within it.
-  const double steps = min_t / dt_s_;
-  if (!(steps > 2.0)) return true;
-  free_steps_left_ = steps > 1e6 ? 1000000 : static_cast<long>(steps) - 2;
-  return false;
+  return min_t;
+}
+
+// The same minimum over the same terms (each pair i < j computed exactly as
+// above; a minimum does not depend on the order), visiting for each robot the
+// cells ring by ring until no robot beyond can close its gap sooner than the
+// earliest time so far: beyond ring k a robot is more than ring_gap(k) away,
+// no faster than the fastest robot and accelerating at most max_accel_mps2_.
+double PhysicsWorld::earliest_contact_grid() {
+  const auto& bodies = impl_->bodies;
+  const std::size_t n = bodies.size();
+  // The terms, computed exactly as earliest_contact_all_pairs does.
+  auto ground_time = [&](std::size_t i) {
+    const btRigidBody& a = *bodies[i];
+    return time_to_close(a.getWorldTransform().getOrigin().z() - radius_m_ - kContactMarginM,
+                         std::fabs(a.getLinearVelocity().z()), max_accel_mps2_);
+  };
+  auto pair_time = [&](std::size_t i, std::size_t j, double va, double vb) {  // i < j, not both static
+    const btRigidBody& a = *bodies[i];
+    const btRigidBody& b = *bodies[j];
+    const double gap =
+        (b.getWorldTransform().getOrigin() - a.getWorldTransform().getOrigin()).length() - 2.0 * radius_m_ - kContactMarginM;
+    const double aa = a.isStaticObject() ? 0.0 : max_accel_mps2_;
+    const double ab = b.isStaticObject() ? 0.0 : max_accel_mps2_;
+    return time_to_close(gap, va + vb, aa + ab);
+  };
+  auto decides = [&](double t) { return !(t / dt_s_ > 2.0); };  // contact_possible's test: true whatever comes after
+  // The term that decided the last check, first: a contact possible then often still is.
+  if (hint_a_ >= 0 && static_cast<std::size_t>(hint_a_) < n) {
+    const auto a = static_cast<std::size_t>(hint_a_);
+    double t = INFINITY;
+    if (hint_b_ < 0) {
+      if (!bodies[a]->isStaticObject()) t = ground_time(a);
+    } else if (static_cast<std::size_t>(hint_b_) < n) {
+      const auto b = static_cast<std::size_t>(hint_b_);
+      if (!(bodies[a]->isStaticObject() && bodies[b]->isStaticObject()))
+        t = pair_time(a, b, bodies[a]->getLinearVelocity().length(), bodies[b]->getLinearVelocity().length());
+    }
+    if (decides(t)) return t;
+  }
+  hint_a_ = hint_b_ = -1;
+  positions_.resize(n);
+  speeds_.resize(n);
+  double min_t = INFINITY;
+  double v_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const btRigidBody& a = *bodies[i];
+    const btVector3& pa = a.getWorldTransform().getOrigin();
+    positions_[i] = {pa.x(), pa.y(), pa.z()};
+    speeds_[i] = a.getLinearVelocity().length();
+    v_max = std::max(v_max, speeds_[i]);
+    if (a.isStaticObject()) continue;
+    min_t = std::min(min_t, ground_time(i));
+    if (decides(min_t)) {
+      hint_a_ = static_cast<int>(i);
+      return min_t;
+    }
+  }
+  if (!grid_.build(positions_, 2.0 * radius_m_ + kContactMarginM, static_cast<int>(n))) return NAN;
+  auto visit = [&](std::size_t i, int ring) {
+    const bool a_static = bodies[i]->isStaticObject();
+    const double va = speeds_[i];
+    const double aa = a_static ? 0.0 : max_accel_mps2_;
+    // A pair whose centres are farther apart than `reach` cannot close its gap
+    // before min_t (now, so neither later): skipped without its square root.
+    const double t = min_t;
+    const double reach = (2.0 * radius_m_ + kContactMarginM + (va + v_max) * t + 0.5 * (aa + max_accel_mps2_) * t * t) *
+                         (1.0 + 1e-9);
+    const double reach2 = std::isfinite(reach) ? reach * reach : INFINITY;
+    const Vec3& qa = positions_[i];
+    grid_.for_ring(grid_.member_cell(static_cast<int>(i)), ring, [&](int jj) {
+      const auto j = static_cast<std::size_t>(jj);
+      if (j <= i || norm2(positions_[j] - qa) > reach2) return;
+      if (a_static && bodies[j]->isStaticObject()) return;
+      const double tij = pair_time(i, j, va, speeds_[j]);
+      if (tij < min_t) {
+        min_t = tij;
+        hint_a_ = static_cast<int>(i), hint_b_ = jj;
+      }
+    });
+  };
+  // The soonest robot i can close a gap with a robot beyond ring k (the
+  // margin on the distance dwarfs the rounding of either time).
+  auto beyond = [&](std::size_t i, int k) {
+    const double aa = bodies[i]->isStaticObject() ? 0.0 : max_accel_mps2_;
+    const double gap = grid_.ring_gap(k) * (1.0 - 1e-9) - 2.0 * radius_m_ - kContactMarginM;
+    return time_to_close(gap, speeds_[i] + v_max, aa + max_accel_mps2_);
+  };
+  // The 3x3x3 blocks first, so that the earliest time is near its final
+  // value before the wider searches it bounds.
+  for (std::size_t i = 0; i < n; ++i) {
+    visit(i, 0);
+    visit(i, 1);
+    if (decides(min_t)) return min_t;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const int last = grid_.last_ring(grid_.member_cell(static_cast<int>(i)));
+    for (int k = 2; k <= last && !(beyond(i, k - 1) > min_t); ++k) visit(i, k);
+    if (decides(min_t)) return min_t;
+  }
+  hint_a_ = hint_b_ = -1;  // not decided: no hint
+  return min_t;
 }
 
 std::size_t PhysicsWorld::pair_index(int a, int b) const {
