@@ -21,11 +21,12 @@ target_compile_definitions(privflock_build_info PRIVATE
   PRIVFLOCK_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
 # privflock_common: experiment config, chromosome, flight spec/result, objective,
-# repeatable RNG, conversions to and from the DDS types. Used by every process.
+# repeatable RNG and CPU-independent sin/log, conversions to and from the DDS types. Used by every process.
 add_library(privflock_common STATIC
   config.cpp
   json_codec.cpp
   chromosome.cpp
+  det_math.cpp
   objective.cpp
   wire.cpp
   atomic_file.cpp

@@ -1,12 +1,16 @@
 // Repeatable randomness. Every random number in privflock comes from an Rng
 // seeded from the run seed or a flight seed. The generator and distributions
 // are our own (not <random>'s distributions, whose output is
-// implementation-defined), so a seed means the same numbers on every build.
+// implementation-defined), and the normal's log is our own too (det_math.hpp:
+// libm's depends on the CPU), so a seed means the same numbers on every build
+// and every CPU.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
+
+#include "common/det_math.hpp"
 
 namespace privflock {
 
@@ -71,7 +75,8 @@ class Rng {
     }
     return static_cast<std::uint64_t>(m >> 64);
   }
-  // Standard normal (Marsaglia polar method; uses only log and sqrt).
+  // Standard normal (Marsaglia polar method; uses only log, our own, and sqrt,
+  // which IEEE rounds correctly).
   double normal() {
     if (has_spare_) {
       has_spare_ = false;
@@ -83,7 +88,7 @@ class Rng {
       v = 2.0 * uniform() - 1.0;
       s = u * u + v * v;
     } while (s >= 1.0 || s == 0.0);
-    const double f = std::sqrt(-2.0 * std::log(s) / s);
+    const double f = std::sqrt(-2.0 * det::log(s) / s);
     spare_ = v * f;
     has_spare_ = true;
     return u * f;

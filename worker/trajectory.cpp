@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/det_math.hpp"
+
 namespace privflock {
 
 double reference_y(TrajectoryKind kind, const TrajectoryShape& shape, double x_m) {
@@ -11,7 +13,7 @@ double reference_y(TrajectoryKind kind, const TrajectoryShape& shape, double x_m
     case TrajectoryKind::line:
       return 0.0;
     case TrajectoryKind::sine:
-      return shape.sine_amplitude_m * std::sin(x_m / shape.sine_period_ratio_m);
+      return shape.sine_amplitude_m * det::sin(x_m / shape.sine_period_ratio_m);
     case TrajectoryKind::chevron: {
       const double period = shape.chevron_period_m;
       const double w = shape.chevron_half_width_m;
@@ -89,7 +91,7 @@ LeaderTracker::Tick LeaderTracker::tick(const Vec3& p_W) {
   Vec3 target = start_ + unit_ * (along + lookahead);
   if (kind_ == TrajectoryKind::sine) {
     target.y +=
-        shape_.sine_amplitude_m * std::sin((along + lookahead) / shape_.sine_period_ratio_m);
+        shape_.sine_amplitude_m * det::sin((along + lookahead) / shape_.sine_period_ratio_m);
   }
   return {origin_ + target, error};
 }
