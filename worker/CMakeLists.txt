@@ -1,6 +1,7 @@
 # privflock_worker: the Bullet flight simulator (robots, controllers,
 # trajectories, metrics) as a library.
 add_library(privflock_worker STATIC
+  calibration.cpp
   trajectory.cpp
   controllers.cpp
   formation.cpp

@@ -14,6 +14,12 @@
 // one that arrives while stopping, is handed back (RESULT_HANDED_BACK).
 // SIGINT/SIGTERM: stop taking work, hand back queued tasks, finish running
 // flights, exit 0; a second signal hands back the running ones too and exits at once.
+//
+// Calibration (worker/calibration.hpp): before joining it flies the reference
+// flight and advertises its digest (WorkerStatus.calibration_digest);
+// coordinators dispatch only to workers whose digest equals their own.
+// PRIVFLOCK_TEST_PERTURB_DIGEST=1 (tests only) advertises a different digest,
+// so that a test can show a mismatching worker refused.
 #include <unistd.h>
 
 #include <atomic>
@@ -45,6 +51,7 @@
 #include "common/config.hpp"
 #include "common/dds.hpp"
 #include "common/wire.hpp"
+#include "worker/calibration.hpp"
 #include "worker/simulator.hpp"
 
 namespace privflock {
@@ -63,7 +70,24 @@ struct WorkerOptions {
   std::optional<int> domain;    // DDS domain; unset = FLOCK_DOMAIN or 73
   std::string profile;          // Fast DDS XML profiles file
   double lease_s = 3.0;         // liveliness lease (s)
+  bool calibration_only = false;  // --calibration: print the digest and exit
 };
+
+// Test-only: PRIVFLOCK_TEST_PERTURB_DIGEST=1 makes this worker advertise a
+// digest that no coordinator has, as a worker on an incompatible CPU or build
+// would. Never set it in production.
+constexpr std::uint64_t kTestPerturbation = 0x7e57'0000'0000'0001ull;
+
+// The digest this worker advertises: its calibration, perturbed in tests.
+std::uint64_t advertised_digest() {
+  std::uint64_t d = calibration().digest;
+  if (const char* p = std::getenv("PRIVFLOCK_TEST_PERTURB_DIGEST"); p && std::string(p) == "1") {
+    d ^= kTestPerturbation;
+    spdlog::warn("PRIVFLOCK_TEST_PERTURB_DIGEST=1 (tests only): advertising calibration digest {} instead of {}",
+                 digest_hex(d), digest_hex(calibration().digest));
+  }
+  return d;
+}
 
 std::string host_name() {
   char buf[256] = {0};
@@ -81,6 +105,7 @@ class Worker : public fdds::DataReaderListener {
         slots_(o.slots > 0 ? o.slots : std::max(1u, std::thread::hardware_concurrency())),
         prefetch_(std::max(0, o.prefetch)),
         lease_s_(o.lease_s),
+        digest_(advertised_digest()),
         domain_(dds::resolve_domain(o.domain, ClusterConfig{}.domain)),
         participant_(dds::ParticipantSettings{domain_, o.profile, o.lease_s, "flock-worker " + id_}) {
     auto& pub = participant_.publisher();
@@ -95,8 +120,11 @@ class Worker : public fdds::DataReaderListener {
       throw std::runtime_error("cannot create the worker's DDS readers/writers");
     participant_.enable();
     started_ = Clock::now();
-    spdlog::info("flock-worker '{}' joined DDS domain {} with {} slot{}, prefetch {}{}", id_, domain_, slots_,
-                 slots_ == 1 ? "" : "s", prefetch_, o.profile.empty() ? "" : " (profile " + o.profile + ")");
+    spdlog::info("flock-worker '{}' joined DDS domain {} with {} slot{}, prefetch {}{}, calibration digest {} "
+                 "(reference flight {:.1f} ms)",
+                 id_, domain_, slots_, slots_ == 1 ? "" : "s", prefetch_,
+                 o.profile.empty() ? "" : " (profile " + o.profile + ")", digest_hex(digest_),
+                 calibration().wall_s * 1e3);
     publish_status();
     for (int i = 0; i < slots_; ++i) pool_.emplace_back([this] { run_pool(); });
   }
@@ -309,6 +337,7 @@ class Worker : public fdds::DataReaderListener {
     s.pid(static_cast<std::uint32_t>(getpid()));
     s.version(build_info().version);
     s.build_id(build_id());
+    s.calibration_digest(digest_);
     s.slots(static_cast<std::uint32_t>(slots_));
     std::lock_guard lock(status_mutex_);
     s.sequence_number(++status_sequence_);
@@ -379,6 +408,7 @@ class Worker : public fdds::DataReaderListener {
   const int slots_;
   const int prefetch_;
   const double lease_s_;
+  const std::uint64_t digest_;  // advertised calibration digest
   const int domain_;
   dds::Participant participant_;
   fdds::DataWriter* status_writer_ = nullptr;
@@ -435,6 +465,9 @@ int main(int argc, char** argv) {
                  "Liveliness lease in seconds: coordinators treat this worker as dead when not heard from "
                  "for this long; heartbeats every lease/3 (default: 3)")
       ->check(CLI::Range(0.5, 600.0));
+  app.add_flag("--calibration", o.calibration_only,
+               "Fly the reference flight, print the calibration digest this worker would advertise (coordinators "
+               "use only workers whose digest equals their own) and how long the flight took, and exit");
   if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
   if (o.name.find('\'') != std::string::npos) {
     std::fprintf(stderr, "--name must not contain a quote (')\n");
@@ -442,6 +475,12 @@ int main(int argc, char** argv) {
   }
   if (const char* lvl = std::getenv("SPDLOG_LEVEL"); lvl && std::string(lvl) == "debug")
     spdlog::set_level(spdlog::level::debug);
+  if (o.calibration_only) {
+    const std::uint64_t digest = advertised_digest();
+    std::printf("calibration digest: %s\nreference flight: %.1f ms\n", digest_hex(digest).c_str(),
+                calibration().wall_s * 1e3);
+    return 0;
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
