@@ -20,6 +20,7 @@
 
 #include "common/wire.hpp"
 #include "coordinator/cluster/dispatch_ledger.hpp"
+#include "worker/calibration.hpp"
 
 namespace privflock {
 
@@ -55,6 +56,7 @@ WorkerReport worker_report(const idl::WorkerStatus& st, const fdds::SampleInfo& 
   w.free_slots = st.free_slots();
   w.accepting = st.accepting();
   w.stopped = st.state() == idl::WORKER_STOPPED;
+  w.calibration_digest = st.calibration_digest();
   return w;
 }
 
@@ -80,7 +82,9 @@ ResultReport result_report(const idl::FlightResult& r, const fdds::SampleInfo& i
 struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWriterListener {
   Impl(const dds::ParticipantSettings& settings, std::string run, const ClusterConfig& cluster,
        ExpectedSamples expected)
-      : run_id_(std::move(run)), participant_(settings), ledger_(run_id_, cluster, std::move(expected)) {
+      : run_id_(std::move(run)),
+        participant_(settings),
+        ledger_(run_id_, cluster, std::move(expected), calibration().digest) {
     if (run_id_.find('\'') != std::string::npos) throw std::invalid_argument("run id must not contain a quote");
     auto& pub = participant_.publisher();
     auto& sub = participant_.subscriber();
@@ -98,8 +102,10 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
                                            << fdds::StatusMask::liveliness_changed());
     if (!tasks_writer_ || !results_reader_ || !status_reader_)
       throw std::runtime_error("cannot create the DDS evaluator's readers/writers");
-    spdlog::info("DDS evaluator for run '{}' on domain {} (lease {} s, deadline >= {} s, {} attempts)", run_id_,
-                 participant_.domain(), cluster.lease_s, cluster.task_timeout_min_s, cluster.max_attempts);
+    spdlog::info("DDS evaluator for run '{}' on domain {} (lease {} s, deadline >= {} s, {} attempts); calibration "
+                 "digest {} (reference flight {:.1f} ms): only workers advertising it get flights",
+                 run_id_, participant_.domain(), cluster.lease_s, cluster.task_timeout_min_s, cluster.max_attempts,
+                 digest_hex(calibration().digest), calibration().wall_s * 1e3);
   }
 
   // Deletes the entities that call back into this object before its state goes.
@@ -255,6 +261,11 @@ int DdsEvaluator::ready_workers() const {
 std::uint32_t DdsEvaluator::tasks_held_by(const std::string& worker_id) const {
   std::lock_guard lock(impl_->mutex_);
   return impl_->ledger_.tasks_held_by(worker_id);
+}
+
+std::vector<std::string> DdsEvaluator::incompatible_workers() const {
+  std::lock_guard lock(impl_->mutex_);
+  return impl_->ledger_.incompatible_workers();
 }
 
 DdsEvaluatorCounters DdsEvaluator::counters() const {

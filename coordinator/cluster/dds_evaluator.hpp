@@ -7,7 +7,8 @@
 // can share one pool); a lost worker's or a late attempt's task is dispatched
 // again; results are idempotent per (run id, task id), and rogue or malformed
 // ones are dropped and counted; a task fails after max_attempts failed
-// attempts. The full rules, and the bookkeeping that applies them, are in
+// attempts; a worker whose calibration digest differs from this process's
+// gets no flights (it would fly them differently). The full rules, and the bookkeeping that applies them, are in
 // dispatch_ledger.hpp; this class is the Fast DDS layer around that ledger.
 #pragma once
 
@@ -58,6 +59,9 @@ class DdsEvaluator final : public Evaluator {
   int ready_workers() const;
   // Tasks that worker said it holds (running + queued) in its newest status.
   std::uint32_t tasks_held_by(const std::string& worker_id) const;
+  // Alive workers refused because their calibration digest is not this
+  // process's (worker/calibration.hpp), by id. Any thread.
+  std::vector<std::string> incompatible_workers() const;
   DdsEvaluatorCounters counters() const;
 
   // The participant, e.g. for a ProgressPublisher on the same domain (create

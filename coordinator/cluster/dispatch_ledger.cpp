@@ -5,6 +5,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "worker/calibration.hpp"
+
 namespace privflock {
 
 namespace {
@@ -23,8 +25,12 @@ double flight_sim_s(const FlightSpec& s) { return s.flight.climb_s + s.flight.ra
 
 }  // namespace
 
-DispatchLedger::DispatchLedger(std::string run_id, const ClusterConfig& cluster, ExpectedSamples expected_samples)
-    : run_id_(std::move(run_id)), cluster_(cluster), expected_samples_(std::move(expected_samples)) {}
+DispatchLedger::DispatchLedger(std::string run_id, const ClusterConfig& cluster, ExpectedSamples expected_samples,
+                               std::uint64_t calibration_digest)
+    : run_id_(std::move(run_id)),
+      cluster_(cluster),
+      expected_samples_(std::move(expected_samples)),
+      digest_(calibration_digest) {}
 
 // ---- Workers ----
 
@@ -48,6 +54,7 @@ void DispatchLedger::record_status(const WorkerReport& s, Clock::time_point now)
   w.busy = s.busy;
   w.free_slots = s.free_slots;
   w.accepting = s.accepting;
+  w.digest = s.calibration_digest;
   w.last_heard = now;
   if (s.stopped) {
     if (w.alive) lose_worker(s.worker_id, w, "it stopped");
@@ -56,6 +63,25 @@ void DispatchLedger::record_status(const WorkerReport& s, Clock::time_point now)
   w.alive = true;
   if (!was_alive)
     spdlog::info("worker '{}' on {} joined ({} slots, prefetch {})", s.worker_id, s.host, s.slots, s.prefetch);
+  refuse_if_incompatible(s.worker_id, w);
+}
+
+bool DispatchLedger::incompatible(const Worker& w) const { return digest_ != 0 && w.digest != digest_; }
+
+// An incompatible worker is named once per digest it advertises; attempts it
+// held from before (possible only if its digest changed) are dispatched again.
+void DispatchLedger::refuse_if_incompatible(const std::string& id, Worker& w) {
+  if (!incompatible(w)) {
+    w.refused_digest.reset();
+    return;
+  }
+  if (w.in_flight > 0) requeue_attempts_on(id, w, "it turned incompatible");
+  if (w.refused_digest && *w.refused_digest == w.digest) return;
+  w.refused_digest = w.digest;
+  ++counters_.workers_incompatible;
+  spdlog::warn("worker '{}' incompatible: digest {} \u2260 coordinator's {}{}; it gets no work (it would fly "
+               "differently: another CPU family or build, docs/design.md \"Determinism\")",
+               id, digest_hex(w.digest), digest_hex(digest_), w.digest == 0 ? " (it advertises none: an older build)" : "");
 }
 
 void DispatchLedger::status_instance_gone(const std::string& instance) {
@@ -101,6 +127,13 @@ void DispatchLedger::lose_participant(const std::string& participant, const char
 void DispatchLedger::lose_worker(const std::string& id, Worker& w, const std::string& why) {
   w.alive = false;
   ++counters_.workers_lost;
+  const int moved = requeue_attempts_on(id, w, "was lost (" + why + ")");
+  spdlog::warn("worker '{}' lost: {}; {} task(s) dispatched again", id, why, moved);
+}
+
+// Fails every live attempt on worker `id` ("worker ID WHY"), so that its
+// tasks are queued again (or fail for good); returns how many.
+int DispatchLedger::requeue_attempts_on(const std::string& id, Worker& w, const std::string& why) {
   int moved = 0;
   for (std::size_t i = 0; i < batch_.size(); ++i) {
     TaskState& t = batch_[i];
@@ -108,11 +141,11 @@ void DispatchLedger::lose_worker(const std::string& id, Worker& w, const std::st
     std::vector<std::uint32_t> on_it;
     for (const auto& [attempt, where] : t.live)
       if (where.worker == id) on_it.push_back(attempt);
-    for (std::uint32_t attempt : on_it) fail_attempt(i, attempt, "worker " + id + " was lost (" + why + ")");
+    for (std::uint32_t attempt : on_it) fail_attempt(i, attempt, "worker " + id + " " + why);
     moved += static_cast<int>(on_it.size());
   }
   w.in_flight = 0;  // also forgets attempts of an abandoned batch
-  spdlog::warn("worker '{}' lost: {}; {} task(s) dispatched again", id, why, moved);
+  return moved;
 }
 
 // ---- Attempts ----
@@ -176,7 +209,8 @@ void DispatchLedger::expire_attempts(Clock::time_point now) {
 }
 
 bool DispatchLedger::is_ready(const Worker& w) const {
-  return w.alive && !w.banned && task_readers_.count(w.participant) && result_writers_.count(w.participant);
+  return w.alive && !w.banned && !incompatible(w) && task_readers_.count(w.participant) &&
+         result_writers_.count(w.participant);
 }
 
 // Attempts `w` takes now: what it advertised (free slots plus free queue
@@ -343,6 +377,13 @@ void DispatchLedger::record_result(const ResultReport& r) {
     end_attempt(t, r.attempt);
     return;
   }
+  if (worker && incompatible(*worker)) {
+    if (worth_logging(++counters_.dropped_incompatible))
+      spdlog::warn("dropped a result for task {}/{} from '{}', whose calibration digest is not the coordinator's "
+                   "({} so far)",
+                   run_id_, r.task_id, r.worker_id, counters_.dropped_incompatible);
+    return;
+  }
   if (!worker || !t.sent_to.count(r.worker_id)) {
     if (worth_logging(++counters_.dropped_unknown))
       spdlog::warn("dropped a result for task {}/{} from '{}', which it was not sent to{} ({} so far)", run_id_,
@@ -463,6 +504,13 @@ int DispatchLedger::ready_workers() const {
   return n;
 }
 
+std::vector<std::string> DispatchLedger::incompatible_workers() const {
+  std::vector<std::string> out;
+  for (const auto& [id, w] : workers_)
+    if (w.alive && incompatible(w)) out.push_back(id);
+  return out;
+}
+
 std::uint32_t DispatchLedger::tasks_held_by(const std::string& worker_id) const {
   const auto it = workers_.find(worker_id);
   return it == workers_.end() ? 0 : it->second.busy;
@@ -482,6 +530,8 @@ std::string DispatchLedger::not_ready_reasons() const {
   for (const auto& [id, w] : workers_) {
     if (is_ready(w) || !w.alive) continue;
     out += " '" + id + "':" + (w.banned ? " banned" : "") +
+           (incompatible(w) ? " incompatible (digest " + digest_hex(w.digest) + " \u2260 " + digest_hex(digest_) + ")"
+                            : "") +
            (task_readers_.count(w.participant) ? "" : " task reader unmatched") +
            (result_writers_.count(w.participant) ? "" : " result writer unmatched") + ";";
   }

@@ -17,8 +17,14 @@
 // hold hands the surplus back; the task is queued again and that worker gets
 // nothing more until it publishes a newer status.
 //
-// A worker is ready (may get work) when it is alive, not banned, and both its
-// task reader and its result writer are matched with this coordinator.
+// A worker is ready (may get work) when it is alive, not banned, compatible,
+// and both its task reader and its result writer are matched with this
+// coordinator. Compatible: its calibration digest (WorkerStatus) equals the
+// coordinator's (worker/calibration.hpp), so it flies every spec bit for bit
+// as the coordinator would; an incompatible worker (another CPU family or
+// build, or a publisher without a digest) gets no work, is logged once per
+// digest ("worker 'W' incompatible: digest X ≠ coordinator's Y") and is named
+// by not_ready_reasons(); its results are dropped.
 // Statuses are numbered by the worker; a worker back from a loss, or a new
 // participant publishing under the same worker id, starts a fresh numbering.
 //
@@ -53,6 +59,7 @@
 #include <deque>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <span>
 #include <string>
@@ -80,6 +87,8 @@ struct DdsEvaluatorCounters {
   std::uint64_t dropped_malformed = 0;  // results failing result_problem()
   std::uint64_t workers_lost = 0;       // workers declared dead
   std::uint64_t workers_banned = 0;     // workers given no more work after malformed results
+  std::uint64_t workers_incompatible = 0;  // workers refused for their calibration digest (once per worker and digest)
+  std::uint64_t dropped_incompatible = 0;  // results from workers refused for their digest
 };
 
 // One WorkerStatus sample, as the ledger reads it.
@@ -96,6 +105,7 @@ struct WorkerReport {
   std::uint32_t accepting = 0;   // tasks it takes now (free slots + free queue places); 0 with free_slots 0 too
                                  // means an older publisher: read as free_slots
   bool stopped = false;          // it reports that it stopped
+  std::uint64_t calibration_digest = 0;  // its reference flight's digest; 0: none advertised
 };
 
 enum class ResultKind { ok, error, handed_back };
@@ -133,15 +143,20 @@ class DispatchLedger {
 
   // The ledger of run `run_id`; `cluster` gives the lease, the deadlines and
   // max_attempts; `expected_samples` (may be empty: no check) is asked once
-  // per task when its batch begins.
-  DispatchLedger(std::string run_id, const ClusterConfig& cluster, ExpectedSamples expected_samples);
+  // per task when its batch begins. `calibration_digest` is the coordinator's
+  // own (calibration().digest): only workers advertising it get work; 0 skips
+  // the check (tests that do not care).
+  DispatchLedger(std::string run_id, const ClusterConfig& cluster, ExpectedSamples expected_samples,
+                 std::uint64_t calibration_digest = 0);
 
   // ---- Workers (called from the DDS listeners) ----
 
   // Takes in a worker status received at `now`: a new worker joins, a known
   // one is heard from (its lease restarts) and its advertised room replaces
   // the old; a stopped one is lost. A status numbered below the newest of the
-  // same live participant is out of order and ignored.
+  // same live participant is out of order and ignored. A worker whose digest
+  // differs from the coordinator's is refused (see the header comment); one
+  // that turns incompatible has its live attempts dispatched again.
   void record_status(const WorkerReport& report, Clock::time_point now);
   // The status instance `instance` was disposed or unregistered: its worker left.
   void status_instance_gone(const std::string& instance);
@@ -194,8 +209,10 @@ class DispatchLedger {
 
   // ---- Queries (any thread, serialised like every other call) ----
 
-  // Workers ready to take work (alive, not banned, both endpoints matched).
+  // Workers ready to take work (alive, not banned, compatible, both endpoints matched).
   int ready_workers() const;
+  // Alive workers refused for their calibration digest, by id.
+  std::vector<std::string> incompatible_workers() const;
   // Slots of the ready workers.
   int ready_slots() const;
   // Tasks of the batch waiting for a worker.
@@ -204,7 +221,7 @@ class DispatchLedger {
   // status; 0 for a worker never heard of.
   std::uint32_t tasks_held_by(const std::string& worker_id) const;
   // Why the workers that are alive but not ready are not, for the waiting log
-  // (" 'w1': task reader unmatched;"...; "" when none).
+  // (" 'w1': task reader unmatched;", " 'w2': incompatible (digest X ≠ Y);"...; "" when none).
   std::string not_ready_reasons() const;
   // Event counts since construction.
   const DdsEvaluatorCounters& counters() const { return counters_; }
@@ -223,6 +240,8 @@ class DispatchLedger {
     std::uint64_t blocked_until_sequence = 0;  // after a hand-back: nothing until a newer status
     int in_flight = 0;                // live attempts of this run on it
     int malformed_streak = 0;         // unusable results in a row
+    std::uint64_t digest = 0;         // calibration digest of the newest status
+    std::optional<std::uint64_t> refused_digest;  // digest last logged as incompatible
     bool alive = false;
     bool banned = false;
     Clock::time_point last_heard;
@@ -250,6 +269,7 @@ class DispatchLedger {
   };
 
   bool is_ready(const Worker& w) const;
+  bool incompatible(const Worker& w) const;
   int room(const Worker& w) const;
   int slot_room(const Worker& w) const;
   double deadline_s(const TaskState& t) const;
@@ -257,6 +277,8 @@ class DispatchLedger {
 
   void lose_participant(const std::string& participant, const char* why);
   void lose_worker(const std::string& id, Worker& w, const std::string& why);
+  int requeue_attempts_on(const std::string& id, Worker& w, const std::string& why);
+  void refuse_if_incompatible(const std::string& id, Worker& w);
   void fail_attempt(std::size_t position, std::uint32_t attempt, std::string error);
   void requeue_or_fail(std::size_t position);
   void end_attempt(TaskState& t, std::uint32_t attempt);
@@ -276,6 +298,7 @@ class DispatchLedger {
   const std::string run_id_;
   const ClusterConfig cluster_;
   const ExpectedSamples expected_samples_;
+  const std::uint64_t digest_;  // the coordinator's calibration digest; 0: no check
 
   std::map<std::string, Worker> workers_;                 // by worker id
   std::map<std::string, int> task_readers_;               // participant -> matched task readers

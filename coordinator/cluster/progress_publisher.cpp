@@ -6,6 +6,8 @@
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <spdlog/spdlog.h>
 
+#include "worker/calibration.hpp"
+
 namespace privflock {
 
 namespace fdds = eprosima::fastdds::dds;
@@ -43,6 +45,7 @@ ProgressPublisher::~ProgressPublisher() {
 
 bool ProgressPublisher::publish(idl::RunProgress progress) {
   progress.run_id(run_id_);
+  progress.calibration_digest(calibration().digest);
   participant_->enable();  // a shared participant may not have started yet
   if (writer_->write(&progress)) return true;
   spdlog::warn("cannot publish the progress of run {}", run_id_);

@@ -28,7 +28,8 @@ class ProgressPublisher {
   ProgressPublisher(const ProgressPublisher&) = delete;
   ProgressPublisher& operator=(const ProgressPublisher&) = delete;
 
-  // Publishes `progress` with its run id set to this run's. False when the
+  // Publishes `progress` with its run id set to this run's and its
+  // calibration digest to this process's (worker/calibration.hpp). False when the
   // write failed (logged); never throws. One thread at a time.
   bool publish(idl::RunProgress progress);
 

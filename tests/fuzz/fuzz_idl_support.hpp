@@ -48,6 +48,8 @@ bool deserialize(const std::uint8_t* data, std::size_t size, T& out) {
 inline const std::string kRunId = "fuzzrun";
 inline const std::string kWorker = "w1";
 inline const std::string kParticipant = "participant-1";
+// The coordinator's calibration digest in the WorkerStatus target (any nonzero value).
+inline constexpr std::uint64_t kDigest = 0x066840eee9941db3ull;
 
 // The spec of the tasks in the batch: fuzz_support.hpp's experiment's flight.
 inline const EvalTask& sample_task() {

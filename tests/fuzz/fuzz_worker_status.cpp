@@ -3,7 +3,8 @@
 // DdsEvaluator does, taken in by the DispatchLedger, and a batch planned onto
 // that worker. Promises: no input crashes; the worker is never sent more than
 // it advertised (max(free_slots, accepting)) nor more than its slots +
-// prefetch; once its lease passes it is lost and its tasks are queued again.
+// prefetch; one whose calibration digest is not the coordinator's gets nothing
+// at all; once its lease passes it is lost and its tasks are queued again.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -37,9 +38,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   w.free_slots = st.free_slots();
   w.accepting = st.accepting();
   w.stopped = st.state() == idl::WORKER_STOPPED;
+  w.calibration_digest = st.calibration_digest();
 
   const auto now = std::chrono::steady_clock::now();
-  DispatchLedger ledger(fuzz::kRunId, ClusterConfig{}, fuzz::expected_samples);
+  DispatchLedger ledger(fuzz::kRunId, ClusterConfig{}, fuzz::expected_samples, fuzz::kDigest);
   ledger.task_reader_matched(fuzz::kParticipant);
   ledger.result_writer_matched(fuzz::kParticipant);
   ledger.record_status(w, now);
@@ -56,6 +58,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     sent += attempts.size();
   }
   fuzz::require(sent <= std::min(advertised, own), "a worker gets no more than it advertised and can hold");
+  if (w.calibration_digest != fuzz::kDigest) {
+    fuzz::require(sent == 0, "a worker with another calibration digest gets nothing");
+    fuzz::require(w.stopped || ledger.incompatible_workers().size() == 1, "and is named incompatible");
+  }
   fuzz::require(sent + ledger.queued_tasks() == tasks.size(), "every task is sent or queued");
   ledger.ready_slots();
   ledger.not_ready_reasons();

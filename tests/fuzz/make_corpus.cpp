@@ -230,7 +230,11 @@ void idl_samples() {
   st.accepting(3);
   st.sequence_number(5);
   st.state(idl::WORKER_IDLE);
+  st.calibration_digest(fuzz::kDigest);
   put(s, "idle.cdr", cdr<idl::WorkerStatusPubSubType>(st));
+  st.calibration_digest(fuzz::kDigest ^ 1);
+  put(s, "near-digest.cdr", cdr<idl::WorkerStatusPubSubType>(st));
+  st.calibration_digest(fuzz::kDigest);
   st.busy(3);
   st.free_slots(0);
   st.accepting(0);

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
 namespace privflock {
 namespace {
@@ -49,7 +51,9 @@ std::string participant_of(const std::string& worker) { return "P-" + worker; }
 
 class Ledger : public ::testing::Test {
  protected:
-  void make(ClusterConfig c) { ledger = std::make_unique<DispatchLedger>(kRun, c, nullptr); }
+  void make(ClusterConfig c, std::uint64_t digest = 0) {
+    ledger = std::make_unique<DispatchLedger>(kRun, c, nullptr, digest);
+  }
   void SetUp() override { make(cluster()); }
 
   void begin(int n, std::uint64_t first_id = 1) {
@@ -72,6 +76,7 @@ class Ledger : public ::testing::Test {
     r.free_slots = free;
     r.accepting = accepting;
     r.busy = busy;
+    r.calibration_digest = digests[worker];
     ledger->record_status(r, now);
   }
 
@@ -120,6 +125,24 @@ class Ledger : public ::testing::Test {
 
   std::unique_ptr<DispatchLedger> ledger;
   std::vector<EvalTask> tasks;
+  std::map<std::string, std::uint64_t> digests;  // calibration digest each worker advertises (default 0: none)
+};
+
+// Log lines at warning level and above while it lives.
+class LogCapture {
+ public:
+  LogCapture() : sink_(std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(1000)) {
+    spdlog::default_logger()->sinks().push_back(sink_);
+  }
+  ~LogCapture() { spdlog::default_logger()->sinks().pop_back(); }
+  int count(const std::string& text) const {
+    int n = 0;
+    for (const auto& line : sink_->last_formatted()) n += line.find(text) != std::string::npos;
+    return n;
+  }
+
+ private:
+  std::shared_ptr<spdlog::sinks::ringbuffer_sink_mt> sink_;
 };
 
 // A worker gets nothing until its status and both endpoints are in, then up to slots + prefetch, then what it frees.
@@ -555,6 +578,91 @@ TEST_F(Ledger, OutOfOrderStatusIsIgnored) {
   EXPECT_TRUE(ledger->plan_attempts(t0 + 2s).empty());
   status("A", 8, 1, 0, 1, 1, 0, t0 + 3s);
   EXPECT_EQ(ledger->plan_attempts(t0 + 3s).size(), 1u);
+}
+
+constexpr std::uint64_t kOurs = 0x066840eee9941db3ull;
+constexpr std::uint64_t kOther = 0x166840eee9941db3ull;
+
+// A worker whose calibration digest is not the coordinator's (or that has
+// none) never gets work, however long it stays and whatever room it
+// advertises; it is named once in the log and by not_ready_reasons(); the
+// batch finishes on the compatible worker alone.
+TEST_F(Ledger, IncompatibleWorkerIsRefused) {
+  make(cluster(), kOurs);
+  LogCapture log;
+  digests = {{"good", kOurs}, {"odd", kOther}, {"old", 0}};
+  join("odd", 4, 1, t0);
+  join("old", 4, 1, t0);
+  EXPECT_EQ(ledger->ready_workers(), 0);
+  EXPECT_EQ(ledger->incompatible_workers(), (std::vector<std::string>{"odd", "old"}));
+  EXPECT_NE(ledger->not_ready_reasons().find("'odd': incompatible (digest 166840eee9941db3 \u2260 066840eee9941db3)"),
+            std::string::npos)
+      << ledger->not_ready_reasons();
+  begin(6);
+  EXPECT_TRUE(ledger->plan_attempts(t0).empty()) << "only incompatible workers there";
+  join("good", 1, 0, t0 + 1s);
+  EXPECT_EQ(ledger->ready_workers(), 1);
+  EXPECT_EQ(ledger->ready_slots(), 1);
+  std::vector<EvalOutcome> outcomes;
+  for (int step = 0; step < 6; ++step) {
+    const auto now = t0 + 2s + step * 1s;
+    status("odd", 2 + step, 4, 1, 4, 5, 0, now);  // heartbeats: still room for 5
+    status("old", 2 + step, 4, 1, 4, 5, 0, now);
+    status("good", 2 + step, 1, 0, 1, 1, 0, now);
+    const auto planned = ledger->plan_attempts(now);
+    ASSERT_EQ(planned.size(), 1u) << "step " << step;
+    EXPECT_EQ(planned[0].worker_id, "good");
+    ledger->record_result(answer(planned[0], ResultKind::ok, step));
+    ledger->apply_timeouts(now);
+  }
+  EXPECT_EQ(ledger->take_finished().size(), 6u);
+  for (const EvalOutcome& o : ledger->end_batch()) EXPECT_EQ(o.worker, "good");
+  EXPECT_EQ(counters().workers_incompatible, 2u);
+  EXPECT_EQ(counters().workers_lost, 0u) << "refused, not lost: they heartbeat";
+  EXPECT_EQ(log.count("worker 'odd' incompatible: digest 166840eee9941db3 \u2260 coordinator's 066840eee9941db3"), 1);
+  EXPECT_EQ(log.count("worker 'old' incompatible: digest 0000000000000000"), 1);
+  EXPECT_EQ(log.count("advertises none"), 1);
+  EXPECT_EQ(log.count("worker 'good' incompatible"), 0);
+}
+
+// A worker that turns incompatible while it holds attempts (a new digest from
+// the same participant) has them dispatched again, and its late result is
+// dropped; a worker back with the coordinator's digest gets work again.
+TEST_F(Ledger, WorkerTurningIncompatibleHandsItsAttemptsOn) {
+  make(cluster(), kOurs);
+  digests = {{"A", kOurs}, {"B", kOurs}};
+  join("A", 1, 0, t0);
+  begin(2);
+  const auto first = ledger->plan_attempts(t0);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].worker_id, "A");
+  digests["A"] = kOther;
+  status("A", 2, 1, 0, 0, 0, 1, t0 + 1s);
+  EXPECT_EQ(ledger->queued_tasks(), 2u) << "its attempt was dispatched again";
+  EXPECT_EQ(counters().failed_attempts, 1u);
+  ledger->record_result(answer(first[0]));  // its (differently flown) result arrives anyway
+  EXPECT_EQ(counters().dropped_incompatible, 1u);
+  EXPECT_TRUE(ledger->take_finished().empty());
+  join("B", 2, 0, t0 + 2s);
+  const auto again = ledger->plan_attempts(t0 + 2s);
+  ASSERT_EQ(again.size(), 2u);
+  for (const auto& p : again) EXPECT_EQ(p.worker_id, "B");
+  digests["A"] = kOurs;  // restarted on the right build
+  status("A", 1, 1, 0, 1, 1, 0, t0 + 3s, "P-A-new");
+  match("P-A-new");
+  EXPECT_EQ(ledger->ready_workers(), 2);
+  EXPECT_TRUE(ledger->incompatible_workers().empty());
+}
+
+// A ledger without a digest of its own (0) checks nothing: any digest works.
+TEST_F(Ledger, NoCoordinatorDigestChecksNothing) {
+  digests = {{"A", kOther}, {"B", 0}};
+  join("A", 1, 0, t0);
+  join("B", 1, 0, t0);
+  EXPECT_EQ(ledger->ready_workers(), 2);
+  begin(2);
+  EXPECT_EQ(ledger->plan_attempts(t0).size(), 2u);
+  EXPECT_EQ(counters().workers_incompatible, 0u);
 }
 
 }  // namespace
