@@ -1,5 +1,7 @@
 #include "common/build_info.hpp"
 
+#include <cstdio>
+
 #include <privflock_build/git_commit.hpp>
 
 #ifndef PRIVFLOCK_VERSION
@@ -39,6 +41,12 @@ std::string build_id() {
   for (char& c : compiler)
     if (c == ' ') c = '-';
   return b.version + "+" + commit + "/" + b.arch + "/" + compiler;
+}
+
+std::string digest_hex(std::uint64_t digest) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(digest));
+  return buf;
 }
 
 std::string version_text(const std::string& program) {

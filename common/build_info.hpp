@@ -10,6 +10,7 @@
 // build_info.cpp includes it, so a new commit recompiles one file.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace privflock {
@@ -30,6 +31,10 @@ const BuildInfo& build_info();
 // ("unknown" for the commit outside git). Two binaries with the same id fly
 // and train identically.
 std::string build_id();
+
+// A calibration digest (WorkerStatus / RunProgress.calibration_digest,
+// worker/calibration.hpp) as 16 lower-case hex digits, as logs and monitors show it.
+std::string digest_hex(std::uint64_t digest);
 
 // What --version prints: "PROGRAM VERSION" then one "key: value" line each
 // for commit, arch, compiler, build type and build id.

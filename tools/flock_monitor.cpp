@@ -3,7 +3,7 @@
 //   (default)      live dashboard on the terminal, redrawn about twice a second;
 //   --once [--json] waits until discovery settles, prints one snapshot, exits;
 //   --follow [--json] one line per event (run appeared / phase / generation,
-//                  worker joined / lost / left), for logs.
+//                  worker joined / lost / left / incompatible with a run), for logs.
 // It only reads: it never writes on the domain.
 #include <atomic>
 #include <chrono>
@@ -204,7 +204,8 @@ int parse_options(int argc, char** argv, Options& o) {
                             "with --json) and exit: 0 when something was seen, 1 when nothing within --timeout");
   auto* follow = app.add_flag("--follow", o.follow,
                               "Print one timestamped line per event (run appeared / changed phase / finished a "
-                              "generation / finished; worker joined / lost / left / back) until SIGINT or SIGTERM");
+                              "generation / finished; worker joined / lost / left / back / refused by a run for its calibration "
+                              "digest) until SIGINT or SIGTERM");
   once->excludes(follow);
   app.add_flag("--json", o.json,
                "With --once: one JSON object {domain, lease_s, runs:[...], workers:[...]}; with --follow: one JSON "

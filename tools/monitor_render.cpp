@@ -7,6 +7,8 @@
 #include <map>
 #include <set>
 
+#include "common/build_info.hpp"
+
 namespace privflock::monitor {
 
 namespace {
@@ -69,7 +71,18 @@ std::size_t finished_generations(const idl::RunProgress& p) {
   return p.generation() > 1 ? p.generation() - 1 : 0;
 }
 
-void render_run(const RunEntry& r, const RenderOptions& o, TimePoint now, std::vector<std::string>& out) {
+// "a, b and c"
+std::string joined(const std::vector<std::string>& parts) {
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    if (i > 0) out += i + 1 == parts.size() ? " and " : ", ";
+    out += parts[i];
+  }
+  return out;
+}
+
+void render_run(const MonitorState& st, const RunEntry& r, const RenderOptions& o, TimePoint now,
+                std::vector<std::string>& out) {
   const idl::RunProgress& p = r.progress;
   const int w = o.width;
   const std::string upsilon = o.unicode ? "\xce\xa5" : "Y";  // Υ
@@ -121,6 +134,31 @@ void render_run(const RunEntry& r, const RenderOptions& o, TimePoint now, std::v
   }
   if (!p.coordinator_host().empty())
     out.push_back(truncate("  coordinator on " + p.coordinator_host(), w));
+  // Workers this run's coordinator refuses (docs/design.md "Mixed pools").
+  if (const auto refused = st.refused_workers(r); !refused.empty()) {
+    std::vector<std::string> named;
+    for (const auto& id : refused)
+      named.push_back(id + " (digest " + digest_hex(st.workers().at(id).status.calibration_digest()) + ")");
+    out.push_back(truncate("  ! incompatible: " + joined(named) + (o.unicode ? " \u2260 " : " != ") +
+                               "coordinator's " + digest_hex(p.calibration_digest()) + ": no flights for " +
+                               (refused.size() == 1 ? "it" : "them"),
+                           w));
+  }
+}
+
+// The STATE column of a worker: its state, LOST / LEFT, or "incompatible"
+// when every run still going with a calibration digest refuses it ("... (1 of
+// 2 runs)" when only some do).
+std::string worker_state(const MonitorState& st, const WorkerEntry& e) {
+  if (e.presence != Presence::alive) return upper(to_string(e.presence));
+  const std::size_t refusing = st.refusing_runs(e).size();
+  if (refusing == 0) return to_string(e.status.state());
+  std::size_t judging = 0;  // runs still going that advertise a digest
+  for (auto& [id, r] : st.runs())
+    judging += r.progress.calibration_digest() != 0 && !r.coordinator_gone &&
+               r.progress.phase() != idl::PHASE_DONE && r.progress.phase() != idl::PHASE_FAILED;
+  if (refusing >= judging) return "incompatible";
+  return "incompatible (" + std::to_string(refusing) + " of " + std::to_string(judging) + " runs)";
 }
 
 // A worker's build in 8 columns: the first 7 hex digits of its commit, "*"
@@ -141,6 +179,7 @@ void render_workers(const MonitorState& st, const RenderOptions& o, TimePoint no
   const int w = o.width;
   std::size_t slots = 0, busy = 0, alive = 0;
   std::map<std::string, int> builds;  // build id -> alive workers running it
+  std::map<std::uint64_t, int> digests;  // calibration digest -> alive workers advertising it
   std::set<std::string> listed_builds;  // over every listed worker, lost ones too
   for (auto& [id, e] : st.workers()) {
     const std::string b = e.status.build_id().empty() ? "?" : e.status.build_id();
@@ -150,13 +189,21 @@ void render_workers(const MonitorState& st, const RenderOptions& o, TimePoint no
       slots += e.status.slots();
       busy += e.status.busy();
       ++builds[b];
+      ++digests[e.status.calibration_digest()];
     }
   }
   // The BUILD column (8 wide) when there is room for it, and always when the
   // listed workers run different builds; one build is named above the table.
   const bool build_column = w >= 100 || listed_builds.size() > 1;
-  // Fixed columns: slots 5, busy 4, done 7, fl/s 6, fail 5, heard 6, state 8, plus 8 separators (+ build 8 and 1).
-  const int flexible = std::max(12, w - 49 - (build_column ? 9 : 0));
+  // The STATE column: 8 wide, wider for "incompatible ...".
+  std::map<std::string, std::string> states;
+  int state_w = 8;
+  for (auto& [id, e] : st.workers()) {
+    states[id] = worker_state(st, e);
+    state_w = std::max(state_w, display_width(states[id]));
+  }
+  // Fixed columns: slots 5, busy 4, done 7, fl/s 6, fail 5, heard 6, state, plus 8 separators (+ build 8 and 1).
+  const int flexible = std::max(12, w - 41 - state_w - (build_column ? 9 : 0));
   const int name_w = std::max(6, flexible * 11 / 20);
   const int host_w = std::max(4, flexible - name_w - 1);
   auto row = [&](const std::string& name, const std::string& host, const std::string& slots, const std::string& busy,
@@ -182,16 +229,30 @@ void render_workers(const MonitorState& st, const RenderOptions& o, TimePoint no
     for (auto& [id, n] : builds)
       out.push_back(truncate("  " + id + "  " + std::to_string(n) + " worker" + (n == 1 ? "" : "s"), w));
   }
+  if (digests.size() > 1) {
+    // Workers with different calibration digests fly the same spec differently: say so.
+    out.push_back(truncate("! " + std::to_string(digests.size()) +
+                               " different calibration digests (they fly differently; coordinators use only their own):",
+                           w));
+    for (auto& [d, n] : digests)
+      out.push_back(truncate("  " + (d == 0 ? std::string("none            ") : digest_hex(d)) + "  " +
+                                 std::to_string(n) + " worker" + (n == 1 ? "" : "s"),
+                             w));
+  }
   out.push_back(row("WORKER", "HOST", "SLOTS", "BUSY", "DONE", "FL/S", "FAIL", "HEARD", "BUILD", "STATE"));
   for (auto& [id, e] : st.workers()) {
     const idl::WorkerStatus& s = e.status;
-    std::string state = e.presence == Presence::alive ? to_string(s.state()) : upper(to_string(e.presence));
+    const std::string& state = states[id];
     out.push_back(row(id, s.host(), std::to_string(s.slots()), std::to_string(s.busy()),
                       std::to_string(s.flights_done()), fmt("%.2f", s.flights_per_s()),
                       std::to_string(s.flights_failed()), fmt_duration(seconds_between(e.last_heard, now)),
                       short_build(s.build_id()), state));
   }
 }
+
+// A calibration digest for JSON: 16 hex digits (a JSON number would lose
+// bits in most readers), "" for 0 (none advertised).
+std::string digest_text(std::uint64_t d) { return d == 0 ? std::string() : digest_hex(d); }
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -286,7 +347,7 @@ std::string render_dashboard(const MonitorState& st, const RenderOptions& opt, T
       if (!o.run_filter.empty() && id != o.run_filter) continue;
       if (!first) lines.push_back("");
       first = false;
-      render_run(r, o, now, lines);
+      render_run(st, r, o, now, lines);
     }
   }
   lines.push_back(rule);
@@ -336,7 +397,9 @@ json snapshot_json(const MonitorState& st, int domain, TimePoint now, const std:
                     {"best_flocking_history", doubles(p.best_flocking_history())},
                     {"best_genetic_history", doubles(p.best_genetic_history())},
                     {"seconds_since_heard", seconds_between(r.last_heard, now)},
-                    {"coordinator_gone", r.coordinator_gone}});
+                    {"coordinator_gone", r.coordinator_gone},
+                    {"calibration_digest", digest_text(p.calibration_digest())},
+                    {"incompatible_workers", st.refused_workers(r)}});
   }
   json workers = json::array();
   for (auto& [id, e] : st.workers()) {
@@ -346,6 +409,8 @@ json snapshot_json(const MonitorState& st, int domain, TimePoint now, const std:
                        {"pid", s.pid()},
                        {"version", s.version()},
                        {"build_id", s.build_id()},
+                       {"calibration_digest", digest_text(s.calibration_digest())},
+                       {"incompatible_runs", st.refusing_runs(e)},
                        {"slots", s.slots()},
                        {"busy", s.busy()},
                        {"free_slots", s.free_slots()},

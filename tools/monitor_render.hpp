@@ -35,8 +35,10 @@ int display_width(const std::string& s);
 std::string truncate(const std::string& s, int width);
 
 // {"domain", "runs": [every RunProgress field + "seconds_since_heard",
-// "coordinator_gone"], "workers": [every WorkerStatus field + "seconds_since_heard",
-// "lost", "presence", "gone_reason"]}. Enums as lower-case names, NaN as null.
+// "coordinator_gone", "incompatible_workers"], "workers": [every WorkerStatus
+// field + "seconds_since_heard", "lost", "presence", "gone_reason",
+// "incompatible_runs"]}. Enums as lower-case names, NaN as null, calibration
+// digests as 16 hex digits ("" for none).
 nlohmann::json snapshot_json(const MonitorState& state, int domain, TimePoint now,
                              const std::string& run_filter = "");
 // One event as JSON: {"event", "id", "text", ...}; `timestamp` is added by the caller.

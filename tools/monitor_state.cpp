@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "common/build_info.hpp"
+
 namespace privflock::monitor {
 
 namespace {
@@ -61,6 +63,7 @@ const char* to_string(EventKind k) {
     case EventKind::worker_back: return "worker_back";
     case EventKind::worker_lost: return "worker_lost";
     case EventKind::worker_left: return "worker_left";
+    case EventKind::worker_incompatible: return "worker_incompatible";
   }
   return "?";
 }
@@ -96,6 +99,7 @@ void MonitorState::on_worker_sample(const idl::WorkerStatus& s, const std::strin
   w.status = s;
   w.writer = writer;
   w.last_heard = now;
+  report_incompatible(now);
 }
 
 void MonitorState::on_run_sample(const idl::RunProgress& p, const std::string& writer, TimePoint now) {
@@ -147,6 +151,41 @@ void MonitorState::on_run_sample(const idl::RunProgress& p, const std::string& w
   r.progress = p;
   r.writer = writer;
   r.last_heard = now;
+  report_incompatible(now);
+}
+
+bool incompatible(const WorkerEntry& w, const RunEntry& r) {
+  const std::uint64_t ours = r.progress.calibration_digest();
+  return ours != 0 && w.presence == Presence::alive && !r.coordinator_gone && !finished(r.progress.phase()) &&
+         w.status.calibration_digest() != ours;
+}
+
+// One event per worker, run and worker digest, when a run refuses a worker.
+void MonitorState::report_incompatible(TimePoint now) {
+  for (auto& [wid, w] : workers_)
+    for (auto& [rid, r] : runs_) {
+      if (!incompatible(w, r) || !reported_.emplace(wid, rid, w.status.calibration_digest()).second) continue;
+      const std::uint64_t d = w.status.calibration_digest();
+      push(EventKind::worker_incompatible, wid,
+           "worker " + wid + " incompatible with run " + rid + ": digest " + digest_hex(d) + " \u2260 coordinator's " +
+               digest_hex(r.progress.calibration_digest()) + (d == 0 ? " (it advertises none)" : "") +
+               "; it gets none of the run's flights",
+           now);
+    }
+}
+
+std::vector<std::string> MonitorState::refusing_runs(const WorkerEntry& w) const {
+  std::vector<std::string> out;
+  for (auto& [id, r] : runs_)
+    if (incompatible(w, r)) out.push_back(id);
+  return out;
+}
+
+std::vector<std::string> MonitorState::refused_workers(const RunEntry& r) const {
+  std::vector<std::string> out;
+  for (auto& [id, w] : workers_)
+    if (incompatible(w, r)) out.push_back(id);
+  return out;
 }
 
 void MonitorState::mark_gone(WorkerEntry& w, Presence p, const std::string& why, TimePoint now) {

@@ -13,13 +13,21 @@
 // - left:  it disposed its instance (a clean exit).
 // A new sample makes a lost or left worker alive again ("back").
 //
+// A worker is incompatible with a run when the run's coordinator advertises a
+// calibration digest (RunProgress.calibration_digest) and the worker's
+// differs or is missing: that coordinator gives it no flights
+// (coordinator/cluster/dispatch_ledger.hpp). Only runs still going count
+// (not finished, coordinator not gone).
+//
 // Not thread-safe: the caller serialises every call (flock-monitor holds a mutex).
 #pragma once
 
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <privflock_idl/status.h>
@@ -62,6 +70,7 @@ enum class EventKind {
   worker_back,           // a lost / left worker was heard again
   worker_lost,           // heartbeat timeout or writer gone
   worker_left,           // disposed (clean exit)
+  worker_incompatible,   // a running run's coordinator refuses an alive worker for its calibration digest
 };
 const char* to_string(EventKind k);
 
@@ -103,10 +112,16 @@ class MonitorState {
   // When a run or worker id was seen for the first time (epoch when none yet).
   TimePoint last_new_instance() const { return last_new_instance_; }
   std::size_t lost_workers() const;
+  // Ids of the runs still going whose coordinator refuses alive worker `w`
+  // for its calibration digest (empty for a lost or left worker).
+  std::vector<std::string> refusing_runs(const WorkerEntry& w) const;
+  // Alive workers run `r` refuses, by id (none once it finished or its coordinator went).
+  std::vector<std::string> refused_workers(const RunEntry& r) const;
 
  private:
   void mark_gone(WorkerEntry& w, Presence p, const std::string& why, TimePoint now);
   void push(EventKind kind, const std::string& id, std::string text, TimePoint at);
+  void report_incompatible(TimePoint now);
 
   double lease_s_;
   std::map<std::string, WorkerEntry> workers_;
@@ -114,6 +129,11 @@ class MonitorState {
   std::vector<MonitorEvent> events_;
   std::uint64_t samples_ = 0;
   TimePoint last_new_instance_{};
+  std::set<std::tuple<std::string, std::string, std::uint64_t>> reported_;  // (worker, run, its digest) named once
 };
+
+// Whether run `r`'s coordinator refuses worker `w` for its calibration digest
+// (both alive; see the header comment).
+bool incompatible(const WorkerEntry& w, const RunEntry& r);
 
 }  // namespace privflock::monitor

@@ -1,7 +1,6 @@
 #include "worker/calibration.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <cmath>
 #include <cstring>
 #include <string_view>
@@ -129,12 +128,6 @@ Calibration compute_calibration() {
 const Calibration& calibration() {
   static const Calibration c = compute_calibration();
   return c;
-}
-
-std::string digest_hex(std::uint64_t digest) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(digest));
-  return buf;
 }
 
 }  // namespace privflock

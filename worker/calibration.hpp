@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/build_info.hpp"  // digest_hex()
 #include "common/flight.hpp"
 #include "worker/simulator.hpp"
 
@@ -48,8 +49,5 @@ Calibration compute_calibration();
 
 // This process's calibration, computed on first use (thread-safe) and kept.
 const Calibration& calibration();
-
-// A digest as 16 lower-case hex digits.
-std::string digest_hex(std::uint64_t digest);
 
 }  // namespace privflock

@@ -130,6 +130,75 @@ TEST(MonitorRender, WorkerBuilds) {
   EXPECT_EQ(j["workers"][3]["build_id"], "");
 }
 
+// Workers refused for their calibration digest: the run names them with both
+// digests, their state says "incompatible", different digests are flagged
+// above the table; the JSON snapshot carries the digests and who refuses whom.
+TEST(MonitorRender, IncompatibleWorkers) {
+  const TimePoint t0{};
+  MonitorState s(3.0);
+  idl::RunProgress p;
+  p.run_id("r1");
+  p.experiment_name("tiny");
+  p.phase(idl::PHASE_EVOLVING);
+  p.calibration_digest(0x066840eee9941db3ull);
+  s.on_run_sample(p, "c", t0);
+  idl::WorkerStatus w;
+  w.slots(1);
+  w.worker_id("good");
+  w.calibration_digest(0x066840eee9941db3ull);
+  s.on_worker_sample(w, "good", t0);
+  w.worker_id("odd");
+  w.calibration_digest(0x793040eee9941db2ull);
+  s.on_worker_sample(w, "odd", t0);
+  RenderOptions o;
+  o.width = 132;
+  std::string text = render_dashboard(s, o, t0);
+  EXPECT_NE(text.find("  ! incompatible: odd (digest 793040eee9941db2) \u2260 coordinator's 066840eee9941db3: no "
+                      "flights for it"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("! 2 different calibration digests"), std::string::npos) << text;
+  EXPECT_NE(text.find("  793040eee9941db2  1 worker"), std::string::npos) << text;
+  std::string odd_row, good_row;
+  for (const auto& l : lines_of(text)) {
+    if (l.starts_with("odd ")) odd_row = l;
+    if (l.starts_with("good ")) good_row = l;
+  }
+  EXPECT_TRUE(odd_row.ends_with(" incompatible")) << odd_row;
+  EXPECT_TRUE(good_row.ends_with(" idle")) << good_row;
+  o.unicode = false;
+  o.width = 60;
+  text = render_dashboard(s, o, t0);
+  for (const auto& l : lines_of(text)) EXPECT_LE(display_width(l), 60) << l;
+  EXPECT_NE(text.find("! incompatible: odd (digest 793040eee9941db2) != coordina"), std::string::npos) << text;
+  auto j = snapshot_json(s, 73, t0);
+  EXPECT_EQ(j["runs"][0]["calibration_digest"], "066840eee9941db3");
+  EXPECT_EQ(j["runs"][0]["incompatible_workers"], nlohmann::json::array({"odd"}));
+  EXPECT_EQ(j["workers"][0]["worker_id"], "good");
+  EXPECT_EQ(j["workers"][0]["incompatible_runs"], nlohmann::json::array());
+  EXPECT_EQ(j["workers"][1]["calibration_digest"], "793040eee9941db2");
+  EXPECT_EQ(j["workers"][1]["incompatible_runs"], nlohmann::json::array({"r1"}));
+  // A second run, of an older coordinator (no digest), judges nothing; one with
+  // the odd digest accepts it: "1 of 2 runs".
+  p.run_id("r2");
+  p.calibration_digest(0x793040eee9941db2ull);
+  s.on_run_sample(p, "c2", t0);
+  o.width = 132;
+  int odd_rows = 0;
+  for (const auto& l : lines_of(render_dashboard(s, o, t0))) {
+    if (!l.starts_with("odd ")) continue;
+    ++odd_rows;
+    EXPECT_TRUE(l.ends_with(" incompatible (1 of 2 runs)")) << l;
+  }
+  EXPECT_EQ(odd_rows, 1);
+  j = snapshot_json(s, 73, t0);
+  EXPECT_EQ(j["workers"][0]["incompatible_runs"], nlohmann::json::array({"r2"}));
+  w.worker_id("none");
+  w.calibration_digest(0);
+  s.on_worker_sample(w, "none", t0);
+  EXPECT_EQ(snapshot_json(s, 73, t0)["workers"][1]["calibration_digest"], "");
+}
+
 // An empty domain says so, for runs and workers separately; a --run filter names the run.
 TEST(MonitorRender, NothingYet) {
   MonitorState s;
@@ -190,7 +259,7 @@ TEST(MonitorRender, SnapshotJson) {
                         "flights_total", "flights_failed", "flights_per_s", "best_flocking_loss",
                         "best_genetic_loss", "best_privacy_loss", "discriminator_loss", "discriminator_accuracy",
                         "discriminator_held_out_accuracy", "eta_s", "coordinator_host", "best_flocking_history", "best_genetic_history",
-                        "seconds_since_heard", "coordinator_gone"})
+                        "seconds_since_heard", "coordinator_gone", "calibration_digest", "incompatible_workers"})
     EXPECT_TRUE(r.contains(k)) << k;
   EXPECT_EQ(r["phase"], "evolving");
   EXPECT_EQ(r["generation"], 3);
@@ -199,7 +268,7 @@ TEST(MonitorRender, SnapshotJson) {
   EXPECT_DOUBLE_EQ(r["discriminator_accuracy"].get<double>(), 0.612);
   ASSERT_EQ(j["workers"].size(), 2u);
   auto& w = j["workers"][1];
-  for (const char* k : {"worker_id", "host", "pid", "version", "build_id", "slots", "busy", "free_slots", "prefetch", "accepting", "flights_done",
+  for (const char* k : {"worker_id", "host", "pid", "version", "build_id", "calibration_digest", "incompatible_runs", "slots", "busy", "free_slots", "prefetch", "accepting", "flights_done",
                         "flights_failed", "flights_per_s", "state", "sequence_number", "seconds_since_heard",
                         "lost", "presence"})
     EXPECT_TRUE(w.contains(k)) << k;

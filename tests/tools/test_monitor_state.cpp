@@ -137,5 +137,49 @@ TEST(MonitorState, RunEvents) {
 // Lease validation quotes the bad value.
 TEST(MonitorState, RejectsNonPositiveLease) { EXPECT_THROW(MonitorState(0.0), std::invalid_argument); }
 
+// A running run whose coordinator advertises a calibration digest refuses the
+// alive workers with another one (or none): named once per worker, run and
+// digest, and no longer once the run finished or the worker was lost.
+TEST(MonitorState, IncompatibleWorkers) {
+  MonitorState s(2.0);
+  const TimePoint t0{};
+  auto good = worker("good"), odd = worker("odd"), old = worker("old");
+  good.calibration_digest(0xaa);
+  odd.calibration_digest(0xbb);
+  s.on_worker_sample(good, "wg", t0);
+  s.on_worker_sample(odd, "wo", t0);
+  s.on_worker_sample(old, "wl", t0);
+  auto r = run("r1", 1);
+  s.on_run_sample(run("r0", 1), "c0", t0);  // an older coordinator: no digest, judges nothing
+  EXPECT_TRUE(s.refused_workers(s.runs().at("r0")).empty());
+  s.take_events();
+  r.calibration_digest(0xaa);
+  s.on_run_sample(r, "c", t0);
+  std::vector<std::string> texts;
+  for (auto& e : s.take_events())
+    if (e.kind == EventKind::worker_incompatible) texts.push_back(e.text);
+  ASSERT_EQ(texts.size(), 2u);
+  EXPECT_EQ(texts[0], "worker odd incompatible with run r1: digest 00000000000000bb \u2260 coordinator's "
+                      "00000000000000aa; it gets none of the run's flights");
+  EXPECT_NE(texts[1].find("worker old incompatible with run r1: digest 0000000000000000"), std::string::npos);
+  EXPECT_NE(texts[1].find("(it advertises none)"), std::string::npos);
+  EXPECT_EQ(s.refused_workers(s.runs().at("r1")), (std::vector<std::string>{"odd", "old"}));
+  EXPECT_EQ(s.refusing_runs(s.workers().at("odd")), std::vector<std::string>{"r1"});
+  EXPECT_TRUE(s.refusing_runs(s.workers().at("good")).empty());
+  // Heartbeats and progress do not repeat it.
+  s.on_worker_sample(odd, "wo", t0 + 1s);
+  s.on_run_sample(r, "c", t0 + 1s);
+  EXPECT_TRUE(kinds(s).empty());
+  // Lost: not refused any more; the run finished: nothing refused.
+  s.tick(t0 + 10s);
+  s.on_worker_sample(good, "wg", t0 + 10s);
+  s.on_worker_sample(odd, "wo", t0 + 10s);
+  EXPECT_EQ(s.refused_workers(s.runs().at("r1")), std::vector<std::string>{"odd"});
+  r.phase(idl::PHASE_DONE);
+  s.on_run_sample(r, "c", t0 + 11s);
+  EXPECT_TRUE(s.refused_workers(s.runs().at("r1")).empty());
+  EXPECT_TRUE(s.refusing_runs(s.workers().at("odd")).empty());
+}
+
 }  // namespace
 }  // namespace privflock::monitor
