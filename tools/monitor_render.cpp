@@ -132,17 +132,18 @@ void render_run(const MonitorState& st, const RunEntry& r, const RenderOptions& 
                                " " + sparkline(vg, spark_cells, o.unicode),
                            w));
   }
+  const std::string digest = p.calibration_digest() == 0 ? "" : "calibration digest " + digest_hex(p.calibration_digest());
   if (!p.coordinator_host().empty())
-    out.push_back(truncate("  coordinator on " + p.coordinator_host(), w));
-  // Workers this run's coordinator refuses (docs/design.md "Mixed pools").
+    out.push_back(truncate("  coordinator on " + p.coordinator_host() + (digest.empty() ? "" : ", " + digest), w));
+  else if (!digest.empty())
+    out.push_back(truncate("  " + digest, w));
+  // Workers this run's coordinator refuses (docs/flock-monitor.md).
   if (const auto refused = st.refused_workers(r); !refused.empty()) {
     std::vector<std::string> named;
     for (const auto& id : refused)
-      named.push_back(id + " (digest " + digest_hex(st.workers().at(id).status.calibration_digest()) + ")");
-    out.push_back(truncate("  ! incompatible: " + joined(named) + (o.unicode ? " \u2260 " : " != ") +
-                               "coordinator's " + digest_hex(p.calibration_digest()) + ": no flights for " +
-                               (refused.size() == 1 ? "it" : "them"),
-                           w));
+      named.push_back(id + " (digest " + digest_hex(st.workers().at(id).status.calibration_digest()) +
+                      (o.unicode ? " \u2260 " : " != ") + digest_hex(p.calibration_digest()) + ")");
+    out.push_back(truncate("  ! incompatible: " + joined(named), w));
   }
 }
 
@@ -232,7 +233,7 @@ void render_workers(const MonitorState& st, const RenderOptions& o, TimePoint no
   if (digests.size() > 1) {
     // Workers with different calibration digests fly the same spec differently: say so.
     out.push_back(truncate("! " + std::to_string(digests.size()) +
-                               " different calibration digests (they fly differently; coordinators use only their own):",
+                               " different calibration digests (they fly differently):",
                            w));
     for (auto& [d, n] : digests)
       out.push_back(truncate("  " + (d == 0 ? std::string("none            ") : digest_hex(d)) + "  " +

@@ -153,9 +153,8 @@ TEST(MonitorRender, IncompatibleWorkers) {
   RenderOptions o;
   o.width = 132;
   std::string text = render_dashboard(s, o, t0);
-  EXPECT_NE(text.find("  ! incompatible: odd (digest 793040eee9941db2) \u2260 coordinator's 066840eee9941db3: no "
-                      "flights for it"),
-            std::string::npos)
+  EXPECT_NE(text.find("  calibration digest 066840eee9941db3"), std::string::npos) << text;
+  EXPECT_NE(text.find("  ! incompatible: odd (digest 793040eee9941db2 \u2260 066840eee9941db3)\n"), std::string::npos)
       << text;
   EXPECT_NE(text.find("! 2 different calibration digests"), std::string::npos) << text;
   EXPECT_NE(text.find("  793040eee9941db2  1 worker"), std::string::npos) << text;
@@ -170,7 +169,7 @@ TEST(MonitorRender, IncompatibleWorkers) {
   o.width = 60;
   text = render_dashboard(s, o, t0);
   for (const auto& l : lines_of(text)) EXPECT_LE(display_width(l), 60) << l;
-  EXPECT_NE(text.find("! incompatible: odd (digest 793040eee9941db2) != coordina"), std::string::npos) << text;
+  EXPECT_NE(text.find("! incompatible: odd (digest 793040eee9941db2 != 066840ee"), std::string::npos) << text;
   auto j = snapshot_json(s, 73, t0);
   EXPECT_EQ(j["runs"][0]["calibration_digest"], "066840eee9941db3");
   EXPECT_EQ(j["runs"][0]["incompatible_workers"], nlohmann::json::array({"odd"}));
