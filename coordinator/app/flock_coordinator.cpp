@@ -82,6 +82,8 @@ int run(const CoordinatorOptions& o, const Experiment& exp, const RunStart& star
     loop.add_status_listener([&, host = std::string(hostname)](const RunStatus& st) {
       pool.publisher->publish(to_progress(st, exp, host));
     });
+    // Visible while it waits for workers, with the calibration digest they must match.
+    pool.publisher->publish(starting_progress(exp, hostname));
   }
   if (!wait_for_workers(pool, o, stopper)) {
     if (workers_failed()) return 1;

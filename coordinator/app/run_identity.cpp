@@ -1,5 +1,6 @@
 #include "coordinator/app/run_identity.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "coordinator/files/checkpoint_file.hpp"
@@ -54,6 +55,23 @@ idl::RunProgress to_progress(const RunStatus& st, const Experiment& exp, const s
   r.best_flocking_history(st.best_flocking_history);
   r.best_genetic_history(st.best_genetic_history);
   r.discriminator_held_out_accuracy(p.held_out_accuracy);
+  return r;
+}
+
+idl::RunProgress starting_progress(const Experiment& exp, const std::string& host) {
+  idl::RunProgress r;
+  r.experiment_name(exp.name);
+  r.phase(idl::PHASE_STARTING);
+  r.generations_total(static_cast<std::uint32_t>(exp.ga.generations));
+  // Not known yet: "-" on a monitor.
+  r.best_flocking_loss(NAN);
+  r.best_genetic_loss(NAN);
+  r.best_privacy_loss(NAN);
+  r.discriminator_loss(NAN);
+  r.discriminator_accuracy(NAN);
+  r.discriminator_held_out_accuracy(NAN);
+  r.eta_s(-1);
+  r.coordinator_host(host);
   return r;
 }
 

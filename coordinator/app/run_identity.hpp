@@ -18,4 +18,8 @@ std::string run_id_for(const std::string& dir);
 // `st` as a progress sample (the publisher sets the run id).
 idl::RunProgress to_progress(const RunStatus& st, const Experiment& exp, const std::string& host);
 
+// The sample of a run that has not started (phase starting, e.g. while it
+// waits for workers): a monitor shows it, and the workers it refuses.
+idl::RunProgress starting_progress(const Experiment& exp, const std::string& host);
+
 }  // namespace privflock
