@@ -264,6 +264,7 @@ std::uint32_t DdsEvaluator::tasks_held_by(const std::string& worker_id) const {
 }
 
 std::vector<std::string> DdsEvaluator::incompatible_workers() const {
+  impl_->participant_.enable();
   std::lock_guard lock(impl_->mutex_);
   return impl_->ledger_.incompatible_workers();
 }

@@ -35,8 +35,9 @@ class DdsEvaluator final : public Evaluator {
   // (must not contain a quote). `cluster` gives the lease, deadlines and
   // attempts. Throws std::runtime_error when DDS cannot be set up. Its
   // participant starts announcing itself at the first evaluate(),
-  // wait_for_workers() or ready_workers() (or participant().enable()), so
-  // endpoints added on participant() before then exist before discovery starts.
+  // wait_for_workers(), ready_workers() or incompatible_workers() (or
+  // participant().enable()), so endpoints added on participant() before then
+  // exist before discovery starts.
   DdsEvaluator(const dds::ParticipantSettings& participant, std::string run_id, const ClusterConfig& cluster,
                ExpectedSamples expected_samples);
   // Same, with a fixed expected sample count (< 0: no check).
@@ -60,7 +61,8 @@ class DdsEvaluator final : public Evaluator {
   // Tasks that worker said it holds (running + queued) in its newest status.
   std::uint32_t tasks_held_by(const std::string& worker_id) const;
   // Alive workers refused because their calibration digest is not this
-  // process's (worker/calibration.hpp), by id. Any thread.
+  // process's (worker/calibration.hpp), by id. Any thread; enables the
+  // participant, as ready_workers() does.
   std::vector<std::string> incompatible_workers() const;
   DdsEvaluatorCounters counters() const;
 

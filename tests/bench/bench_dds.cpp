@@ -32,6 +32,7 @@
 #include "coordinator/cluster/dds_evaluator.hpp"
 #include "coordinator/cluster/local_evaluator.hpp"
 #include "tests/integration/cluster_fixture.hpp"
+#include "worker/calibration.hpp"
 
 using namespace privflock;
 using namespace privflock::testing;
@@ -267,6 +268,7 @@ class FakeWorker : public fdds::DataReaderListener {
     s.slots(kFakeSlots);  // a big worker machine; the dispatcher keeps at most this many in flight
     s.free_slots(kFakeSlots);
     s.state(idl::WORKER_IDLE);
+    s.calibration_digest(calibration().digest);  // or the coordinator refuses it
     s.sequence_number(++seq_);
     status_->write(&s);
   }

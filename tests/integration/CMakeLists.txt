@@ -44,6 +44,15 @@ add_test(NAME coordinator_dds
           ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 201 ${PROJECT_SOURCE_DIR}/deploy/fastdds/loopback.xml)
 set_tests_properties(coordinator_dds PROPERTIES TIMEOUT 600)
 
+# A mixed pool (issue 16): a worker with a perturbed calibration digest is
+# refused (coordinator log, flock-monitor JSON / dashboard / --follow), flies
+# nothing, and the run is byte-identical to the in-process one; the digest is
+# the same with glibc's FMA code paths off. Domain 202.
+add_test(NAME mixed_pool
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mixed_pool.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
+          $<TARGET_FILE:flock-monitor> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json 202)
+set_tests_properties(mixed_pool PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
 # Across hosts: a coordinator host, two worker hosts and a discovery-server
 # host built from private namespaces on a private bridge (nshosts.sh); LAN
 # multicast (also N = 50 robots), a cut link, a Discovery Server; workers

@@ -96,6 +96,39 @@ TEST(Cluster, IdenticalToLocalWithOneTwoThreeWorkers) {
   EXPECT_EQ(eval.counters().workers_lost, 0u);
 }
 
+// Pins: a worker whose calibration digest is not the coordinator's (here a
+// test-only perturbation, as another CPU family or build would give) is
+// refused: named, never sent a task, and the batch is bit-identical to the
+// in-process one, flown by the compatible worker alone.
+TEST(Cluster, IncompatibleWorkerIsRefused) {
+  const int domain = 113;
+  ShmCleaner shm;
+  auto tasks = short_flights(6, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "mixed", test_cluster(), expected_samples);
+  WorkerProcess odd({"/usr/bin/env", "PRIVFLOCK_TEST_PERTURB_DIGEST=1", kWorkerExe, "--domain", std::to_string(domain),
+                     "--name", name_for("odd", domain), "--slots", "2", "--lease", std::to_string(kLease_s)},
+                    kLogDir, name_for("odd", domain));
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (eval.incompatible_workers().empty() && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(50ms);
+  ASSERT_EQ(eval.incompatible_workers(), std::vector<std::string>{name_for("odd", domain)});
+  EXPECT_EQ(eval.ready_workers(), 0) << "an incompatible worker is not ready";
+  EXPECT_FALSE(eval.wait_for_workers(1s, 1));
+  WorkerProcess good(kWorkerExe, domain, name_for("good", domain), 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
+  const auto got = eval.evaluate(tasks, nullptr);
+  expect_identical(got, want);
+  for (const auto& o : got) EXPECT_EQ(o.worker, name_for("good", domain));
+  EXPECT_EQ(eval.counters().workers_incompatible, 1u);
+  EXPECT_EQ(eval.counters().dropped_incompatible, 0u);
+  EXPECT_EQ(eval.counters().workers_lost, 0u);
+  EXPECT_TRUE(odd.running());
+  std::ifstream log(odd.log());
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("PRIVFLOCK_TEST_PERTURB_DIGEST=1"), std::string::npos) << text;
+  EXPECT_EQ(text.find(" started"), std::string::npos) << "the refused worker flew something:\n" << text;
+}
+
 // Pins: a worker SIGKILLed mid-batch is detected within about the lease; the batch completes, identical.
 TEST(Cluster, KilledWorkerTasksAreRedispatched) {
   ShmCleaner cleaner;
