@@ -6,12 +6,19 @@
 //
 // Targets (one core): N = 9 at >= 2000x and within 1.25x of the bare world;
 // N = 100 at >= 150x.
+//
+// Also: the calibration digest every worker and coordinator computes at start
+// (worker/calibration.hpp; target: well under a second), and the simulator's
+// own sin and log (common/det_math.hpp) against glibc's.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <vector>
 
 #include "common/chromosome.hpp"
+#include "common/det_math.hpp"
 #include "common/flight.hpp"
+#include "worker/calibration.hpp"
 #include "worker/formation.hpp"
 #include "worker/physics_world.hpp"
 #include "worker/simulator.hpp"
@@ -92,6 +99,30 @@ void BM_BareWorld(benchmark::State& state) {
   state.counters["rtf"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 
+// The reference flight and its digest, as at a worker's start.
+void BM_Calibration(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(compute_calibration().digest);
+}
+
+// 1024 calls over a trajectory's range of arguments (nanoseconds per call = time / 1024).
+template <double (*F)(double)>
+void BM_Elementary(benchmark::State& state) {
+  const double lo = state.range(0) == 0 ? -100.0 : 1e-3;
+  const double hi = state.range(0) == 0 ? 100.0 : 1.0;
+  std::vector<double> x(1024);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = lo + (hi - lo) * static_cast<double>(i) / x.size();
+  for (auto _ : state) {
+    double sum = 0;
+    for (double v : x) sum += F(v);
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 1024);
+}
+double libm_sin(double x) { return std::sin(x); }
+double libm_log(double x) { return std::log(x); }
+double own_sin(double x) { return det::sin(x); }
+double own_log(double x) { return det::log(x); }
+
 }  // namespace
 
 BENCHMARK(BM_Flight)
@@ -109,5 +140,11 @@ BENCHMARK(BM_BareWorld)
     ->Arg(100)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+BENCHMARK(BM_Calibration)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Elementary<own_sin>)->Name("BM_Sin/det")->Arg(0);
+BENCHMARK(BM_Elementary<libm_sin>)->Name("BM_Sin/glibc")->Arg(0);
+BENCHMARK(BM_Elementary<own_log>)->Name("BM_Log/det")->Arg(1);
+BENCHMARK(BM_Elementary<libm_log>)->Name("BM_Log/glibc")->Arg(1);
 
 BENCHMARK_MAIN();
