@@ -1,6 +1,8 @@
 #include "common/det_math.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 
@@ -34,18 +36,32 @@ constexpr double inv_factorial(int n) {
   return 1.0 / f;
 }
 
+// Σ c[i] z^i by Horner's rule, from the last coefficient down: c[N-1], then
+// p = c[i] + z p for i = N-2 .. 0 (one fixed order of operations).
+template <std::size_t N>
+double horner(double z, const std::array<double, N>& c) {
+  double p = c[N - 1];
+  for (std::size_t i = N - 1; i-- > 0;) p = c[i] + z * p;
+  return p;
+}
+
+// The series' coefficients: (-1)^k / (first + 2k)! for k = 0 .. N-1, and 2 / (2k + 3).
+template <std::size_t N>
+constexpr std::array<double, N> alternating_inv_factorials(int first, double sign) {
+  std::array<double, N> c{};
+  for (std::size_t k = 0; k < N; ++k, sign = -sign) c[k] = sign * inv_factorial(first + 2 * static_cast<int>(k));
+  return c;
+}
+constexpr auto kSinCoefficients = alternating_inv_factorials<8>(3, -1.0);  // -1/3!, 1/5!, ..., 1/17!
+constexpr auto kCosCoefficients = alternating_inv_factorials<8>(4, 1.0);   // 1/4!, -1/6!, ..., -1/18!
+constexpr std::array<double, 11> kAtanhCoefficients = {2.0 / 3,  2.0 / 5,  2.0 / 7,  2.0 / 9,  2.0 / 11, 2.0 / 13,
+                                                       2.0 / 15, 2.0 / 17, 2.0 / 19, 2.0 / 21, 2.0 / 23};
+
 // sin(r + rl) for |r| <= ~π/4, rl a correction below ulp(r):
 // r + r³ (-1/3! + r² (1/5! + r² (-1/7! + ...))) up to r^17, plus rl cos r.
 double sin_kernel(double r, double rl) {
   const double z = r * r;
-  double p = inv_factorial(17);
-  p = -inv_factorial(15) + z * p;
-  p = inv_factorial(13) + z * p;
-  p = -inv_factorial(11) + z * p;
-  p = inv_factorial(9) + z * p;
-  p = -inv_factorial(7) + z * p;
-  p = inv_factorial(5) + z * p;
-  p = -inv_factorial(3) + z * p;
+  const double p = horner(z, kSinCoefficients);
   return r + ((r * z) * p + rl * (1.0 - 0.5 * z));
 }
 
@@ -53,14 +69,7 @@ double sin_kernel(double r, double rl) {
 // r^18, with the rounding of 1 - r²/2 put back, minus rl sin r.
 double cos_kernel(double r, double rl) {
   const double z = r * r;
-  double q = -inv_factorial(18);
-  q = inv_factorial(16) + z * q;
-  q = -inv_factorial(14) + z * q;
-  q = inv_factorial(12) + z * q;
-  q = -inv_factorial(10) + z * q;
-  q = inv_factorial(8) + z * q;
-  q = -inv_factorial(6) + z * q;
-  q = inv_factorial(4) + z * q;
+  const double q = horner(z, kCosCoefficients);
   const double hz = 0.5 * z;
   const double w = 1.0 - hz;
   return w + (((1.0 - w) - hz) + ((z * z) * q - r * rl));
@@ -111,18 +120,7 @@ double log(double x) {
   const double f = m - 1.0;  // exact (Sterbenz)
   const double s = f / (2.0 + f);
   const double z = s * s;
-  double p = 2.0 / 23;
-  p = 2.0 / 21 + z * p;
-  p = 2.0 / 19 + z * p;
-  p = 2.0 / 17 + z * p;
-  p = 2.0 / 15 + z * p;
-  p = 2.0 / 13 + z * p;
-  p = 2.0 / 11 + z * p;
-  p = 2.0 / 9 + z * p;
-  p = 2.0 / 7 + z * p;
-  p = 2.0 / 5 + z * p;
-  p = 2.0 / 3 + z * p;
-  const double r = z * p;
+  const double r = z * horner(z, kAtanhCoefficients);
   const double hfsq = 0.5 * f * f;
   const double dk = e;
   return dk * kLn2Hi - ((hfsq - (s * (hfsq + r) + dk * kLn2Lo)) - f);
