@@ -232,7 +232,11 @@ void idl_samples() {
   st.sequence_number(5);
   st.state(idl::WORKER_IDLE);
   privflock::dds::set_key(st);
+  st.calibration_digest(fuzz::kDigest);
   put(s, "idle.cdr", cdr<idl::WorkerStatusPubSubType>(st));
+  st.calibration_digest(fuzz::kDigest ^ 1);
+  put(s, "near-digest.cdr", cdr<idl::WorkerStatusPubSubType>(st));
+  st.calibration_digest(fuzz::kDigest);
   st.busy(3);
   st.free_slots(0);
   st.accepting(0);
