@@ -59,7 +59,7 @@ FlightSpec calibration_spec() {
   f.random_velocity_mps = 1.0;
   f.flocking_s = 6.0;
   f.settle_s = 1.0;
-  f.lattice_spacing_m = 0.6;  // 5 cm apart: Bullet's contact path, not only free flight
+  f.lattice_spacing_m = 0.6;  // 10 cm apart: Bullet's contact path, not only free flight
   f.noise.observation_std_m = 0.05;
   f.noise.actuation_std_mps = 0.05;
   s.genes = hand_tuned_genes(0.5, -0.5);
