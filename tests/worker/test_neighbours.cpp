@@ -142,24 +142,26 @@ std::vector<Case> cases() {
   return out;
 }
 
-// Hashes of the flights above, taken with the all-pairs loops before the grid
-// existed (this toolchain: Debian's GCC and libm, -ffp-contract=off). A
+// Hashes of the flights above, first taken with the all-pairs loops before the
+// grid existed, retaken once when flights moved from glibc's sin and log to
+// common/det_math.hpp (the all-pairs and grid paths still agree bit for bit:
+// Neighbours tests below; -ffp-contract=off). A
 // mismatch means a flight's result changed; retake them only for a deliberate
 // change of the flight model, from the hashes the failures print.
 const std::vector<std::pair<std::string, std::uint64_t>> kGolden = {
-    {"hand_tuned_2", 0xc7a6408bf7456077ull},
-    {"hand_tuned_9", 0x800b3fd682756fd3ull},
-    {"hand_tuned_30", 0x33b5f51371b25dd3ull},
-    {"hand_tuned_100_full", 0x8542d8e46247e332ull},
-    {"ga_9", 0xe72167aff1c20657ull},
-    {"ga_30", 0x963eb97bf92a4d75ull},
-    {"ga_100", 0xc3133eded1e64a96ull},
-    {"ga_100_crashes", 0xae19b27b4016c79full},
-    {"ga_100_mostly_crash", 0x3e0dae9a509b1645ull},
-    {"ga_30_elastic", 0xe89eff30eaa3abe8ull},
-    {"ga_30_noise", 0x070fef54ac6beb08ull},
-    {"ga_30_far_apart", 0x7d2337a3b7403532ull},
-    {"lattice_at_cutoff_25", 0xf6fff614e6ca3409ull},
+    {"hand_tuned_2", 0xdc1116a36612ef41ull},
+    {"hand_tuned_9", 0x89d963cbd3136de5ull},
+    {"hand_tuned_30", 0xb433ede01cecc8b9ull},
+    {"hand_tuned_100_full", 0xd1290212ca571c41ull},
+    {"ga_9", 0x5dc04998c6187310ull},
+    {"ga_30", 0x12cb4b0ece5b30eaull},
+    {"ga_100", 0x84d0b248bc55f0b8ull},
+    {"ga_100_crashes", 0xe4c8c3942f5bebedull},
+    {"ga_100_mostly_crash", 0x6a9bda6f28605ee7ull},
+    {"ga_30_elastic", 0x90531fbff6fa0200ull},
+    {"ga_30_noise", 0x3857734538b595afull},
+    {"ga_30_far_apart", 0x9e6eb65eef9a4ca2ull},
+    {"lattice_at_cutoff_25", 0xea96a520ead85983ull},
 };
 
 TEST(Neighbours, FlightsMatchTheAllPairsGoldenHashes) {
