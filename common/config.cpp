@@ -571,6 +571,11 @@ GaConfig ga_config_from_json(const json& j, const std::string& path) {
   return g;
 }
 
+std::uint64_t planned_flights(const Experiment& e) {
+  const std::uint64_t pre = e.pretrain.weights.empty() ? static_cast<std::uint64_t>(e.pretrain.flights) : 0;
+  return pre + static_cast<std::uint64_t>(e.ga.population) * static_cast<std::uint64_t>(e.ga.generations + 1);
+}
+
 Experiment parse_experiment(const json& j) {
   Experiment e;
   read_into(j, "", false, e);

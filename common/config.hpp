@@ -532,5 +532,9 @@ void validate(const GaConfig& g);
 // Throws ConfigError naming `path` unless `hz` is in discriminator.rate_hz's
 // range (a flight spec's observation rate is that key's value).
 void check_observation_rate(double hz, const std::string& path);
+// The flights a run of `e` flies, champions' re-simulations excluded: the
+// pretraining flights (none when it loads weights) and ga.population per
+// generation, the initial population included.
+std::uint64_t planned_flights(const Experiment& e);
 
 }  // namespace privflock

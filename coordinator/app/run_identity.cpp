@@ -63,6 +63,7 @@ idl::RunProgress starting_progress(const Experiment& exp, const std::string& hos
   r.experiment_name(exp.name);
   r.phase(idl::PHASE_STARTING);
   r.generations_total(static_cast<std::uint32_t>(exp.ga.generations));
+  r.flights_total(planned_flights(exp));
   // Not known yet: "-" on a monitor.
   r.best_flocking_loss(NAN);
   r.best_genetic_loss(NAN);

@@ -78,10 +78,7 @@ struct RunLoop::State {
   // Not checkpointed.
   Clock::time_point started = Clock::now();
 
-  std::uint64_t flights_total() const {
-    const std::uint64_t pre = exp.pretrain.weights.empty() ? static_cast<std::uint64_t>(exp.pretrain.flights) : 0;
-    return pre + static_cast<std::uint64_t>(exp.ga.population) * static_cast<std::uint64_t>(exp.ga.generations + 1);
-  }
+  std::uint64_t flights_total() const { return planned_flights(exp); }
 
   // --- Progress.
 

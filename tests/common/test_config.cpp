@@ -78,6 +78,16 @@ TEST(Config, ResolvedJsonRoundTrips) {
   EXPECT_EQ(j["seed"], 7);
 }
 
+// The run's flight count, as every progress sample (the first "starting" one
+// included) announces it: pretraining flights unless weights are loaded, then
+// ga.population for the initial population and each generation.
+TEST(Config, PlannedFlightsCountPretrainingAndEveryGeneration) {
+  Experiment e = parse_experiment(json::parse(R"({"ga":{"population":6,"generations":8},"pretrain":{"flights":12}})"));
+  EXPECT_EQ(planned_flights(e), 12u + 6u * 9u);
+  e.pretrain.weights = "pretrained.bin";
+  EXPECT_EQ(planned_flights(e), 6u * 9u);
+}
+
 // Unknown keys are errors that name the full path.
 TEST(Config, UnknownKeyNamesPath) {
   EXPECT_NE(error_of(R"({"flight":{"robot":{"mas_kg":1}}})").find("\"flight.robot.mas_kg\""), std::string::npos);
