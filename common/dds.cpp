@@ -224,8 +224,7 @@ Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantLi
     const bool was = fq.entity_factory().autoenable_created_entities;
     fq.entity_factory().autoenable_created_entities = false;
     factory->set_qos(fq);
-    participant_ = factory->create_participant(s.domain, qos, listener,
-                                               listener ? fdds::StatusMask::all() : fdds::StatusMask::none());
+    participant_ = factory->create_participant(s.domain, qos, listener, fdds::StatusMask::none());
     fq.entity_factory().autoenable_created_entities = was;
     factory->set_qos(fq);
   }

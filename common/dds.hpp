@@ -100,6 +100,9 @@ void load_profiles_file(const std::string& path);
 class Participant {
  public:
   // Throws std::runtime_error when the profile or the participant fails.
+  // `listener` gets the discovery callbacks (on_participant_discovery ...)
+  // only: its status mask is empty, so every reader and writer keeps its own
+  // listener's callbacks.
   explicit Participant(const ParticipantSettings& settings,
                        fdds::DomainParticipantListener* listener = nullptr);
   ~Participant();

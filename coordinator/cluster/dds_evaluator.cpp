@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <map>
 #include <mutex>
 #include <set>
 #include <span>
@@ -10,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -78,13 +80,54 @@ ResultReport result_report(const idl::FlightResult& r, const fdds::SampleInfo& i
   return out;
 }
 
+// The participants on the domain, from discovery, by GUID prefix: what a
+// coordinator can name when a worker's process is there but none of its
+// statuses arrive (a DDS path that discovery set up in one direction only).
+class PeerWatch : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    const std::string key(reinterpret_cast<const char*>(info.info.m_guid.guidPrefix.value), 12);
+    std::lock_guard lock(mutex_);
+    if (info.status == Status::DISCOVERED_PARTICIPANT)
+      peers_[key] = Peer{info.info.m_participantName.to_string(), Clock::now()};
+    else if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT)
+      peers_.erase(key);
+  }
+
+  // " 'flock-worker w1' on the domain for 12 s, no worker status from it;" for
+  // every worker participant discovered more than `after` ago that `heard`
+  // says sent no status ("" when none).
+  template <class Heard>
+  std::string silent_workers(Clock::time_point now, std::chrono::duration<double> after, Heard heard) const {
+    std::lock_guard lock(mutex_);
+    std::string out;
+    for (const auto& [key, peer] : peers_) {
+      const std::chrono::duration<double> age = now - peer.since;
+      if (peer.name.rfind("flock-worker ", 0) != 0 || age < after || heard(key)) continue;
+      out += " '" + peer.name + "' on the domain for " + std::to_string(static_cast<long>(age.count())) +
+             " s, no worker status from it;";
+    }
+    return out;
+  }
+
+ private:
+  struct Peer {
+    std::string name;
+    Clock::time_point since;
+  };
+  mutable std::mutex mutex_;
+  std::map<std::string, Peer> peers_;
+};
+
 }  // namespace
 
 struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWriterListener {
   Impl(const dds::ParticipantSettings& settings, std::string run, const ClusterConfig& cluster,
        ExpectedSamples expected)
       : run_id_(std::move(run)),
-        participant_(settings),
+        lease_s_(cluster.lease_s),
+        participant_(settings, &peers_),
         ledger_(run_id_, cluster, std::move(expected), calibration().digest) {
     if (run_id_.find('\'') != std::string::npos) throw std::invalid_argument("run id must not contain a quote");
     auto& pub = participant_.publisher();
@@ -210,8 +253,19 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     }
   }
 
+  // Why workers are missing, for the waiting logs: those whose status came
+  // but who are not ready (the ledger says), and worker processes discovered
+  // on the domain whose status never came (longer than two leases).
+  std::string missing_workers(Clock::time_point now) const {
+    return ledger_.not_ready_reasons() +
+           peers_.silent_workers(now, std::chrono::duration<double>(2 * lease_s_),
+                                 [this](const std::string& key) { return ledger_.heard_from(key); });
+  }
+
   // Constant after construction.
   const std::string run_id_;
+  const double lease_s_;
+  PeerWatch peers_;  // outlives participant_, which calls it
   dds::Participant participant_;
   fdds::DataWriter* tasks_writer_ = nullptr;
   fdds::DataReader* results_reader_ = nullptr;
@@ -278,6 +332,12 @@ std::vector<std::string> DdsEvaluator::incompatible_workers() const {
   return impl_->ledger_.incompatible_workers();
 }
 
+std::string DdsEvaluator::missing_workers() const {
+  impl_->participant_.enable();
+  std::lock_guard lock(impl_->mutex_);
+  return impl_->missing_workers(Clock::now());
+}
+
 DdsEvaluatorCounters DdsEvaluator::counters() const {
   std::lock_guard lock(impl_->mutex_);
   return impl_->ledger_.counters();
@@ -299,7 +359,7 @@ bool DdsEvaluator::wait_for_workers(std::chrono::duration<double> timeout, int m
     if (now >= next_log) {
       spdlog::info("waiting for workers on domain {} ... ({} of {} there; start `flock-worker --domain {}`){}",
                    m.participant_.domain(), m.ledger_.ready_workers(), min_workers, m.participant_.domain(),
-                   m.ledger_.not_ready_reasons());
+                   m.missing_workers(now));
       next_log = now + std::chrono::seconds(5);
     }
     m.cv_.wait_until(lock, std::min(end, now + std::chrono::milliseconds(200)));
@@ -328,7 +388,7 @@ std::vector<EvalOutcome> DdsEvaluator::evaluate(std::span<const EvalTask> tasks,
     const std::vector<std::size_t> finished = m.ledger_.take_finished();
     if (m.ledger_.queued_tasks() > 0 && m.ledger_.ready_workers() == 0 && now >= next_log) {
       spdlog::info("waiting for workers on domain {} ... ({} task(s) queued){}", m.participant_.domain(),
-                   m.ledger_.queued_tasks(), m.ledger_.not_ready_reasons());
+                   m.ledger_.queued_tasks(), m.missing_workers(now));
       next_log = now + std::chrono::seconds(10);
     }
     if (!planned.empty() || !finished.empty()) {

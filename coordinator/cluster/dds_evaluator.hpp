@@ -64,6 +64,12 @@ class DdsEvaluator final : public Evaluator {
   // process's (worker/calibration.hpp), by id. Any thread; enables the
   // participant, as ready_workers() does.
   std::vector<std::string> incompatible_workers() const;
+  // Why workers are missing, as the waiting logs say it: those heard from but
+  // not ready (" 'w1': task reader unmatched;") and worker processes
+  // discovered on the domain for more than two leases with no status from
+  // them (" 'flock-worker w2' on the domain for 12 s, no worker status from
+  // it;"); "" when none.
+  std::string missing_workers() const;
   DdsEvaluatorCounters counters() const;
 
   // The participant, e.g. for a ProgressPublisher on the same domain (create

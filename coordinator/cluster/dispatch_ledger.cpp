@@ -538,4 +538,10 @@ std::string DispatchLedger::not_ready_reasons() const {
   return out;
 }
 
+bool DispatchLedger::heard_from(const std::string& participant) const {
+  for (const auto& entry : workers_)
+    if (entry.second.participant == participant) return true;
+  return false;
+}
+
 }  // namespace privflock

@@ -223,6 +223,8 @@ class DispatchLedger {
   // Why the workers that are alive but not ready are not, for the waiting log
   // (" 'w1': task reader unmatched;", " 'w2': incompatible (digest X ≠ Y);"...; "" when none).
   std::string not_ready_reasons() const;
+  // Whether any worker status ever came from participant `participant`.
+  bool heard_from(const std::string& participant) const;
   // Event counts since construction.
   const DdsEvaluatorCounters& counters() const { return counters_; }
 

@@ -56,7 +56,7 @@ echo "ok: --profile deploy/fastdds/loopback.xml"
 
 # A worker SIGKILLed mid-run: the run completes, identically.
 start_worker victim; victim=$last_pid
-start_worker survivor
+start_worker survivor; survivor=$last_pid
 "$coord" "$exp" --out "$w/victim" --workers --domain "$domain" > "$w/victim.log" 2>&1 &
 cpid=$!
 for _ in $(seq 1 2000); do [ "$(lines "$w/victim/generations.jsonl")" -ge 2 ] && break; sleep 0.01; done
@@ -72,7 +72,20 @@ cpid=$!
 for _ in $(seq 1 2000); do [ "$(lines "$w/resumed/generations.jsonl")" -ge 3 ] && break; sleep 0.01; done
 kill -0 "$cpid" 2>/dev/null || fail "the run ended before the coordinator was killed"
 kill -9 "$cpid"; wait "$cpid" 2>/dev/null || true
-"$coord" "$exp" --resume "$w/resumed" --workers --domain "$domain" > "$w/resumed2.log" 2>&1 || fail "resume over DDS"
+# A resume that has not finished in 240 s (a tiny run takes seconds) hung once
+# in 18 runs under heavy load (issue 17): leave the stacks of both processes.
+"$coord" "$exp" --resume "$w/resumed" --workers --domain "$domain" > "$w/resumed2.log" 2>&1 &
+cpid=$!
+for _ in $(seq 1 2400); do kill -0 "$cpid" 2>/dev/null || break; sleep 0.1; done
+if kill -0 "$cpid" 2>/dev/null; then
+  for who in "coordinator:$cpid" "survivor:$survivor"; do
+    echo "== stacks of the $who"
+    gdb -p "${who#*:}" -batch -ex "thread apply all bt" 2>&1 | grep -E "^Thread|^#" | head -n 150 || true
+  done >&2
+  kill -9 "$cpid"
+  fail "the resumed coordinator did not finish in 240 s"
+fi
+wait "$cpid" || fail "resume over DDS"
 same "$w/resumed"
 echo "ok: coordinator killed and resumed"
 stop_workers

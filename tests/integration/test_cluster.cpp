@@ -129,6 +129,35 @@ TEST(Cluster, IncompatibleWorkerIsRefused) {
   EXPECT_EQ(text.find(" started"), std::string::npos) << "the refused worker flew something:\n" << text;
 }
 
+// Pins: a worker process whose participant is discovered but whose status
+// never arrives (here a bare participant named like a worker) is named in the
+// waiting log's reasons after two leases, and no longer once it left; a real
+// worker heard from is not named.
+TEST(Cluster, SilentWorkerParticipantIsNamed) {
+  const int domain = 114;
+  ShmCleaner shm;
+  DdsEvaluator eval(settings(domain), "silent", test_cluster(), expected_samples);
+  WorkerProcess good(kWorkerExe, domain, name_for("good", domain), 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
+  auto ghost_settings = settings(domain);
+  ghost_settings.name = "flock-worker ghost";
+  auto ghost = std::make_unique<pdds::Participant>(ghost_settings);
+  ghost->enable();
+  const std::string named = "'flock-worker ghost' on the domain for ";
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (eval.missing_workers().find(named) == std::string::npos && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(100ms);
+  const std::string said = eval.missing_workers();
+  EXPECT_NE(said.find(named), std::string::npos) << said;
+  EXPECT_NE(said.find("no worker status from it"), std::string::npos) << said;
+  EXPECT_EQ(said.find("good"), std::string::npos) << "a worker heard from is not silent: " << said;
+  EXPECT_EQ(eval.ready_workers(), 1);
+  ghost.reset();  // leaves the domain: forgotten
+  const auto gone = std::chrono::steady_clock::now() + 20s;
+  while (!eval.missing_workers().empty() && std::chrono::steady_clock::now() < gone) std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(eval.missing_workers(), "");
+}
+
 // Pins: a worker SIGKILLed mid-batch is detected within about the lease; the batch completes, identical.
 TEST(Cluster, KilledWorkerTasksAreRedispatched) {
   ShmCleaner cleaner;
