@@ -1,6 +1,7 @@
 // The per-batch training loop does no heap allocation once warmed up. This
 // binary interposes malloc (glibc) to count calls; operator new and Eigen's
-// aligned_malloc both end up there.
+// aligned_malloc both end up there. A sanitizer build leaves the interposer
+// out (PRIVFLOCK_NO_MALLOC_INTERPOSER) and skips.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -9,6 +10,7 @@
 #include "coordinator/adversary/trainer.hpp"
 #include "tests/coordinator/disc_test_util.hpp"
 
+#ifndef PRIVFLOCK_NO_MALLOC_INTERPOSER
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
 extern "C" void* __libc_realloc(void*, std::size_t);
@@ -29,6 +31,7 @@ extern "C" void* realloc(void* p, std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __libc_realloc(p, n);
 }
+#endif
 
 namespace privflock {
 namespace {
@@ -36,6 +39,9 @@ namespace {
 // After one warm-up epoch, a whole training epoch (2,400 windows, batch 64,
 // shuffling and dropout on) and an eval-mode forward make zero heap allocations.
 TEST(DiscriminatorAllocationTest, TrainEpochIsAllocationFreeAfterWarmUp) {
+#ifdef PRIVFLOCK_NO_MALLOC_INTERPOSER
+  GTEST_SKIP() << "sanitizer build: malloc belongs to the sanitizer, allocations are not counted";
+#endif
   Rng data(61);
   std::vector<float> x;
   std::vector<std::int32_t> y;
