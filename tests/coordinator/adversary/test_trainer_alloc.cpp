@@ -10,14 +10,14 @@
 #include "coordinator/adversary/trainer.hpp"
 #include "tests/coordinator/disc_test_util.hpp"
 
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
 #ifndef PRIVFLOCK_NO_MALLOC_INTERPOSER
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
 extern "C" void* __libc_realloc(void*, std::size_t);
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
 
 extern "C" void* malloc(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
