@@ -323,7 +323,11 @@ TEST(Cluster, SurplusTasksAreHandedBack) {
     reader->get_subscription_matched_status(sm);
   } while ((pm.current_count < 1 || sm.current_count < 1) && std::chrono::steady_clock::now() - t0 < 20s);
   ASSERT_GE(pm.current_count, 1);
-  auto tasks = short_flights(4, 0);
+  // Flights of 1200 s (a quarter of a second of work each): the worker holds its
+  // two places (1 slot, prefetch 1) long after the burst arrived. With 20 s
+  // flights the first one could finish before the last tasks were delivered
+  // under load, and every task was accepted (1 failure in 6 runs at load 8).
+  auto tasks = short_flights(4, 0, 1200.0);
   for (auto& t : tasks) {
     idl::FlightTask task;
     task.run_id("surplus");
