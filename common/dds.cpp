@@ -2,6 +2,7 @@
 
 #include "common/task_filter.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -33,8 +34,6 @@ void unlimited_limits(fdds::ResourceLimitsQosPolicy& limits) {
   limits.max_samples_per_instance = 0;
 }
 
-constexpr std::uint32_t kShmSegmentBytes = 16u << 20;
-
 bool is_state_topic(TopicKind kind) { return kind == TopicKind::workers || kind == TopicKind::progress; }
 
 std::string canonical_or_same(const std::string& path) {
@@ -53,22 +52,24 @@ void register_type_objects() {
 
 // Built-in loopback-only transports (ClusterConfig::profile == ""): SHM plus
 // UDPv4 bound to 127.0.0.1, unicast discovery to 127.0.0.1.
-constexpr std::uint32_t kLoopbackPeersRange = 64;
-
-void apply_loopback(fdds::DomainParticipantQos& qos) {
+void apply_loopback(fdds::DomainParticipantQos& qos, const ParticipantSettings& s) {
   using namespace eprosima::fastdds::rtps;
   using eprosima::fastrtps::rtps::IPLocator;
   using eprosima::fastrtps::rtps::Locator_t;
   auto udp = std::make_shared<UDPv4TransportDescriptor>();
   udp->interfaceWhiteList = {"127.0.0.1"};
   // An initial peer without a port reaches participant ids 0..range-1 on this
-  // host; the default range (4) is too small for a coordinator, a monitor and
-  // several local workers on one domain.
-  udp->maxInitialPeersRange = kLoopbackPeersRange;
+  // host (default 4): coordinators and monitors reach up to 120 processes,
+  // workers only ids 0..3 (ParticipantSettings::local_peers).
+  // Ids whose discovery port would pass 65535 on a high domain are left out.
+  const int fitting_ids = (65535 - (7410 + 250 * s.domain)) / 2 + 1;
+  udp->maxInitialPeersRange =
+      static_cast<std::uint32_t>(std::clamp(static_cast<int>(s.local_peers), 1, std::max(1, fitting_ids)));
   auto shm = std::make_shared<SharedMemTransportDescriptor>();
   // The default 512 KiB segment holds only ~19 results of 26 KB: a burst from a
   // many-slot worker overflowed it and stalled delivery (bench_dds ingest).
-  shm->segment_size(kShmSegmentBytes);
+  // Workers size theirs from their slots (worker_shm_segment_bytes).
+  shm->segment_size(s.shm_segment_bytes);
   qos.transport().use_builtin_transports = false;
   qos.transport().user_transports.clear();
   qos.transport().user_transports.push_back(shm);
@@ -125,9 +126,21 @@ void common_qos(Qos& q, TopicKind kind, int stream_depth) {
 
 }  // namespace
 
+std::uint32_t worker_shm_segment_bytes(int slots) {
+  const std::uint64_t bytes = (2ull << 20) + static_cast<std::uint64_t>(std::max(0, slots)) * (1ull << 20);
+  return static_cast<std::uint32_t>(std::min<std::uint64_t>(bytes, kShmSegmentBytes));
+}
+
 fdds::DataWriterQos writer_qos(TopicKind kind, const fdds::Publisher& publisher) {
   fdds::DataWriterQos q = publisher.get_default_datawriter_qos();
   common_qos(q, kind, kind == TopicKind::tasks ? kTaskWriterDepth : kResultWriterDepth);
+  if (kind == TopicKind::tasks) {
+    // Writer-side filtering for every worker: by default a writer keeps the
+    // filters of at most 32 readers, and every reader beyond gets every task
+    // and drops all but its own. No maximum here.
+    q.writer_resource_limits().reader_filters_allocation =
+        eprosima::fastrtps::ResourceLimitedContainerConfig::dynamic_allocation_configuration(8);
+  }
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
   // A lost first transmission is repaired at the next heartbeat: 3 s by default,
   // which stalls a batch; 100 ms keeps repairs well under a flight's duration.
@@ -192,7 +205,7 @@ Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantLi
   const std::string file = !s.profile.empty() ? s.profile : (env && *env) ? std::string(env) : std::string();
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   if (file.empty()) {
-    apply_loopback(qos);
+    apply_loopback(qos, s);
   } else {
     // In 2.9.1 the factory's default participant QoS does not pick up the file's
     // default profile (seen: builtin transports stayed on), so ask for it by name.

@@ -71,6 +71,17 @@ fdds::DataReaderQos reader_qos(TopicKind kind, const fdds::Subscriber& subscribe
 // outside [0, 232] or a FLOCK_DOMAIN that is not an integer.
 int resolve_domain(std::optional<int> cli_domain, int config_domain);
 
+// Unicast discovery on the built-in loopback transports (ParticipantSettings::local_peers).
+// A participant's id is its place among the DDS processes of a host (0, 1, ...,
+// in start order); ports 7410 + 250 d + 2 id. Coordinators and monitors announce
+// to ids 0..119, so they find every process of a host that holds up to 120
+// (they answer, and the others learn of them that way); workers announce to
+// ids 0..3 only, where a coordinator that spawned them (it starts first) or a
+// monitor usually sits: workers need not discover each other.
+inline constexpr std::uint32_t kObserverLocalPeers = 120;
+inline constexpr std::uint32_t kWorkerLocalPeers = 4;
+inline constexpr std::uint32_t kShmSegmentBytes = 16u << 20;  // coordinators, monitors
+
 // How to build a participant.
 struct ParticipantSettings {
   int domain = 73;         // DDS domain id, [0, 232]
@@ -79,7 +90,19 @@ struct ParticipantSettings {
                            // loopback-only transports (SHM + UDPv4 on 127.0.0.1)
   double lease_s = 3.0;    // participant lease (s); announcements every lease_s / 3
   std::string name;        // participant name, shown by DDS tools
+  // Built-in loopback transports only (profile ""): unicast discovery announces
+  // to participant ids 0..local_peers-1 of this host (docs/design.md "DDS":
+  // how many processes one host holds). Workers use kWorkerLocalPeers, so that
+  // discovery traffic grows with the pool, not with its square.
+  std::uint32_t local_peers = kObserverLocalPeers;
+  // Built-in loopback transports only: this participant's shared-memory segment
+  // (bytes), which holds the samples it sends until every local reader took them.
+  std::uint32_t shm_segment_bytes = kShmSegmentBytes;
 };
+
+// A worker with `slots` slots: the SHM segment for its results (at most
+// slots + prefetch in flight, 26 KB each for 9 robots, 290 KB for 100), 2-16 MiB.
+std::uint32_t worker_shm_segment_bytes(int slots);
 
 // Loads a Fast DDS XML profiles file once per process (a second call for the
 // same file, or for the file FASTRTPS_DEFAULT_PROFILES_FILE names, does

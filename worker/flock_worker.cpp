@@ -97,6 +97,16 @@ std::string host_name() {
 
 using TaskKey = std::tuple<std::string, std::uint64_t, std::uint32_t>;  // run, task, attempt
 
+// A worker's participant: on the built-in loopback transports it announces
+// itself only to the first local participant ids (where coordinators and
+// monitors sit; they reach every worker) and sizes its SHM segment from its slots.
+dds::ParticipantSettings participant_settings(const WorkerOptions& o, int domain, const std::string& id, int slots) {
+  dds::ParticipantSettings s{domain, o.profile, o.lease_s, "flock-worker " + id};
+  s.local_peers = dds::kWorkerLocalPeers;
+  s.shm_segment_bytes = dds::worker_shm_segment_bytes(slots);
+  return s;
+}
+
 class Worker : public fdds::DataReaderListener {
  public:
   explicit Worker(const WorkerOptions& o)
@@ -107,7 +117,7 @@ class Worker : public fdds::DataReaderListener {
         lease_s_(o.lease_s),
         digest_(advertised_digest()),
         domain_(dds::resolve_domain(o.domain, ClusterConfig{}.domain)),
-        participant_(dds::ParticipantSettings{domain_, o.profile, o.lease_s, "flock-worker " + id_}) {
+        participant_(participant_settings(o, domain_, id_, slots_)) {
     auto& pub = participant_.publisher();
     auto& sub = participant_.subscriber();
     status_writer_ = pub.create_datawriter(&participant_.workers_topic(), dds::writer_qos(dds::TopicKind::workers, pub));

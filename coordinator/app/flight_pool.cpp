@@ -69,18 +69,21 @@ FlightPool make_flight_pool(const CoordinatorOptions& o, const Experiment& exp, 
   ps.profile = o.profile.empty() ? exp.cluster.profile : o.profile;
   ps.lease_s = exp.cluster.lease_s;
   ps.name = "flock-coordinator " + run_id;
-  if (o.spawn_workers > 0) {
-    pool.watch = std::make_unique<SpawnWatch>();
-    pool.spawner = std::make_unique<WorkerSpawner>(spawn_settings(o, exp, ps, dir),
-                                                   [w = pool.watch.get()](const std::string& why) { w->all_dead(why); });
-  }
   auto dds = std::make_unique<DdsEvaluator>(ps, run_id, exp.cluster, expected_samples);
   pool.dds = dds.get();
   pool.publisher = std::make_unique<ProgressPublisher>(dds->participant(), run_id);
   // Every endpoint exists now: announce (dds::Participant starts disabled).
   dds->participant().enable();
   pool.evaluator = std::move(dds);
-  if (pool.watch) pool.watch->attach(pool.evaluator.get());
+  // Spawned workers start after the coordinator's participant: it takes this
+  // host's first free participant id, where the workers' unicast discovery
+  // looks (dds::kWorkerLocalPeers), and it is listening when they announce.
+  if (o.spawn_workers > 0) {
+    pool.watch = std::make_unique<SpawnWatch>();
+    pool.spawner = std::make_unique<WorkerSpawner>(spawn_settings(o, exp, ps, dir),
+                                                   [w = pool.watch.get()](const std::string& why) { w->all_dead(why); });
+    pool.watch->attach(pool.evaluator.get());
+  }
   spdlog::info("run id {} on DDS domain {}", run_id, ps.domain);
   return pool;
 }
@@ -89,11 +92,20 @@ bool wait_for_workers(FlightPool& pool, const CoordinatorOptions& o, const Signa
   if (!pool.dds) return true;
   const int want = pool.spawner ? std::max(o.spawn_workers, o.min_workers) : o.min_workers;
   if (want <= 1 && !pool.spawner) return true;
-  // Spawned workers are ours: give them 30 s. Otherwise wait as long as it takes (Ctrl-C stops).
-  const auto limit = pool.spawner ? std::chrono::duration<double>(30) : std::chrono::duration<double>(1e9);
-  if (pool.dds->wait_for_workers(limit, want)) return true;
+  // Spawned workers are ours: give them 30 s, or 1 s each for a large pool (a
+  // 2-core machine starts about 20 a second). Otherwise wait as long as it
+  // takes (Ctrl-C stops).
+  const double spawn_limit_s = std::max(30.0, 1.0 * o.spawn_workers);
+  const auto limit = std::chrono::duration<double>(pool.spawner ? spawn_limit_s : 1e9);
+  const auto t0 = std::chrono::steady_clock::now();
+  if (pool.dds->wait_for_workers(limit, want)) {
+    spdlog::info("{} worker(s) ready after {:.2f} s", pool.dds->ready_workers(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return true;
+  }
   if (stopper.stopping()) return false;
-  spdlog::warn("only {} of {} workers ready after 30 s; starting anyway", pool.dds->ready_workers(), want);
+  spdlog::warn("only {} of {} workers ready after {:.0f} s; starting anyway", pool.dds->ready_workers(), want,
+               spawn_limit_s);
   return true;
 }
 

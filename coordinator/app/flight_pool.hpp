@@ -54,7 +54,7 @@ FlightPool make_flight_pool(const CoordinatorOptions& o, const Experiment& exp, 
                             const std::string& run_id);
 
 // With DDS: waits for the workers the options ask for (spawned workers get
-// 30 s, then the run starts with those there; --min-workers waits as long as
+// 30 s, or 1 s each when more, then the run starts with those there; --min-workers waits as long as
 // it takes). False when a signal stopped the wait.
 bool wait_for_workers(FlightPool& pool, const CoordinatorOptions& o, const SignalStopper& stopper);
 

@@ -100,3 +100,14 @@ set_tests_properties(package_deb PROPERTIES TIMEOUT 400 FIXTURES_REQUIRED privfl
 add_test(NAME launch_workers_deploy
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launch_workers_deploy.sh ${PROJECT_SOURCE_DIR} ${PRIVFLOCK_TEST_DEB} 230)
 set_tests_properties(launch_workers_deploy PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED privflock_deb)
+
+# Scale (issue 16): 64 single-slot flock-worker processes spawned by the
+# coordinator, on the built-in loopback transports (DDS domain 210) and
+# through a Discovery Server on 127.0.0.1 (domain 211): every worker ready,
+# every worker flies, outputs byte-identical to in-process. Labelled "scale":
+# `ctest -L scale` runs only this test. RUN_SERIAL: 64 processes on the machine.
+add_test(NAME scale64
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scale64.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
+          ${PROJECT_SOURCE_DIR}/tests/data/scale64.json 210 ${PROJECT_SOURCE_DIR}/deploy/fastdds/discovery-client.xml
+          ${PROJECT_SOURCE_DIR}/deploy/fastdds/discovery-server.xml 64)
+set_tests_properties(scale64 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS scale)

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# 64 flock-worker processes (one slot each) on one machine (issue 16 "Scale"):
+# a run on the built-in loopback transports and one through a Discovery
+# Server, each with the workers spawned by the coordinator. Checks that every
+# worker becomes ready, that every worker flies flights (prints min / max per
+# worker), and that the outputs are byte-identical to the in-process run.
+# Prints the time until all were ready and the coordinator's CPU and peak RSS.
+# Speed targets live in tests/bench/scale_bench.sh, not here.
+# Run inside a private network namespace (ctest under tests/netns-run.sh).
+# Usage: scale64.sh FLOCK_COORDINATOR FLOCK_WORKER EXPERIMENT.json DOMAIN DISCOVERY_CLIENT.xml DISCOVERY_SERVER.xml [N]
+#   DOMAIN: the loopback run's; the Discovery Server run uses DOMAIN + 1.
+set -euo pipefail
+coord="$1"; worker="$2"; exp="$3"; domain="$4"; dsc="$5"; dss="$6"; n="${7:-64}"
+ds_port=11911  # not 11811: other tests of this namespace may run a server there
+w="$(mktemp -d /tmp/privflock-scale.XXXXXX)"
+ds_pid=""
+cleanup() {
+  [ -n "$ds_pid" ] && kill -TERM "$ds_pid" 2>/dev/null || true
+  wait 2>/dev/null || true
+  rm -rf "$w"
+}
+trap cleanup EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  for f in "$w"/*.log; do echo "== $f"; tail -n 15 "$f"; done >&2
+  exit 1
+}
+same() {  # same DIR: outputs equal the in-process run's
+  for f in generations.jsonl discriminator.bin pretrain.json summary.json champions/min_F.csv; do
+    cmp -s "$w/local/$f" "$1/$f" || fail "$f of $1 differs from the in-process run"
+  done
+}
+# fairness DIR: "WORKERS MIN MAX" over the flights of flights.jsonl flown by workers
+fairness() {
+  python3 - "$1/flights.jsonl" <<'PY'
+import json, sys, collections
+c = collections.Counter(json.loads(l).get("worker", "") for l in open(sys.argv[1]))
+c.pop("local", None); c.pop("", None)
+print(len(c), min(c.values(), default=0), max(c.values(), default=0))
+PY
+}
+# check_run NAME LOG: every worker ready, every worker flew, outputs identical
+check_run() {
+  local name="$1" log="$2"
+  grep -q "only .* workers ready" "$log" && fail "$name: not every worker became ready: $(grep -m1 'only .* workers ready' "$log")"
+  local ready
+  ready="$(grep -o '[0-9]* worker(s) ready after [0-9.]* s' "$log" | head -1)"
+  [ -n "$ready" ] || fail "$name: no 'worker(s) ready' line in $log"
+  [ "${ready%% *}" -ge "$n" ] || fail "$name: $ready, want $n"
+  same "$w/$name"
+  read -r used lo hi < <(fairness "$w/$name")
+  [ "$used" = "$n" ] || fail "$name: only $used of $n workers flew flights (min $lo, max $hi per worker)"
+  [ "$lo" -ge 1 ] || fail "$name: a worker flew nothing"
+  echo "ok: $name: $ready; outputs identical; flights per worker min $lo max $hi over $used workers;" \
+       "coordinator $(cat "$w/$name.time")"
+}
+timed() {  # timed NAME CMD...: runs CMD, CPU and peak RSS to $w/NAME.time
+  local name="$1"; shift
+  /usr/bin/time -f "CPU %U s user + %S s sys, peak RSS %M KB, wall %e s" -o "$w/$name.time" "$@"
+}
+
+"$coord" "$exp" --out "$w/local" --local-threads 2 > "$w/local.log" 2>&1 || fail "in-process run"
+
+# 1. Built-in loopback transports (no profile): SHM + UDP on 127.0.0.1.
+timed loopback "$coord" "$exp" --out "$w/loopback" --spawn-workers "$n" --worker-slots 1 --domain "$domain" \
+  > "$w/loopback.log" 2>&1 || fail "loopback run with $n spawned workers"
+check_run loopback "$w/loopback.log"
+
+# 2. Discovery Server (deploy/fastdds/discovery-client.xml), the server on 127.0.0.1.
+command -v fast-discovery-server > /dev/null || fail "fast-discovery-server (Fast DDS tools) is not installed"
+fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" -x "$dss" > "$w/ds-server.log" 2>&1 &
+ds_pid=$!
+ROS_DISCOVERY_SERVER="127.0.0.1:$ds_port" timed ds "$coord" "$exp" --out "$w/ds" --spawn-workers "$n" \
+  --worker-slots 1 --domain "$((domain + 1))" --profile "$dsc" > "$w/ds.log" 2>&1 \
+  || fail "discovery-server run with $n spawned workers"
+check_run ds "$w/ds.log"
+kill -TERM "$ds_pid"; wait "$ds_pid" 2>/dev/null || true; ds_pid=""
+echo "1 passed"
