@@ -1,7 +1,7 @@
 // flock-worker: a headless flight simulator on the DDS domain (docs/design.md "DDS").
 //
-// It advertises free slots on "privflock/workers" (TRANSIENT_LOCAL; on every
-// change and as a heartbeat every lease/3), reads the tasks addressed to it
+// It advertises free slots on "privflock/workers" (TRANSIENT_LOCAL; when a
+// slot frees, on stopping, and as a heartbeat every lease/3), reads the tasks addressed to it
 // through a content filter on worker_id, simulates them on a pool of `slots`
 // threads and publishes one result per task attempt on "privflock/results".
 // It serves every run on the domain.
@@ -150,14 +150,19 @@ class Worker : public fdds::DataReaderListener {
     if (tasks_reader_) participant_.subscriber().delete_datareader(tasks_reader_);
   }
 
-  // Main loop: heartbeats until a signal, then drains. Returns the exit code.
+  // Main loop: heartbeats every lease/3 until a signal (seen within 0.1 s),
+  // then drains. Returns the exit code. It sleeps rather than wait on cv_: a
+  // waiter there was woken twice per flight by the pool's and the listener's
+  // notifications (two context switches per flight for nothing).
   int run() {
-    const auto period = std::chrono::duration<double>(lease_s_ / 3.0);
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(lease_s_ / 3.0));
+    auto next_status = Clock::now() + period;
     while (g_signals.load() == 0) {
-      std::unique_lock lock(mutex_);
-      cv_.wait_for(lock, period, [] { return g_signals.load() != 0; });
-      lock.unlock();
-      publish_status();
+      std::this_thread::sleep_for(std::min<Clock::duration>(std::chrono::milliseconds(100), period));
+      if (Clock::now() >= next_status) {
+        publish_status();
+        next_status = Clock::now() + period;
+      }
     }
     drain();
     return 0;
@@ -199,11 +204,11 @@ class Worker : public fdds::DataReaderListener {
       hand_back(task, refuse);
       return;
     }
-    // No status here: the coordinator counts what it sent, and the status after
-    // the flight (and the heartbeat) tell it the rest. One fewer write and one
+    // No status here: the coordinator counts what it sent, and the result (or
+    // the status after a flight that frees a slot, and the heartbeat) tell it the rest. One fewer write and one
     // fewer wake-up on the coordinator per flight: +2 % throughput on 2 cores
     // with 25 s flights (bench_dds BM_Flights_DdsVsLocal/20, 0.90-0.92 -> 0.93).
-    cv_.notify_all();
+    cv_.notify_one();  // a pool thread (the main loop does not wait on cv_)
   }
 
   // The next queued job, marked running (caller holds mutex_). FIFO, except that
@@ -256,6 +261,7 @@ class Worker : public fdds::DataReaderListener {
     const bool ok = result.status == FlightStatus::ok;
     bool publish = true;
     bool next = false;
+    bool draining = false;
     {
       std::lock_guard lock(mutex_);
       const TaskKey key = key_of(t);
@@ -267,6 +273,7 @@ class Worker : public fdds::DataReaderListener {
         job = start_next_locked();  // running from now on: a drain no longer hands it back
         next = true;
       }
+      draining = draining_ || quit_;
     }
     if (publish) {
       write_result(t, result, ok ? idl::RESULT_OK : idl::RESULT_ERROR);
@@ -276,8 +283,14 @@ class Worker : public fdds::DataReaderListener {
         spdlog::warn("task {}/{} attempt {} failed in {:.3f} s: {}", t.run_id(), t.task_id(), t.attempt(), wall_s,
                      result.error);
     }
-    cv_.notify_all();
-    publish_status();
+    if (draining) cv_.notify_all();  // drain() waits for the running flights to end
+    // A status only when a slot is free now (any coordinator may fill it) or
+    // while stopping. When the next queued flight started at once, the slots
+    // stay full and only a queue place freed: the coordinator whose result
+    // this is takes it back from the result itself (DispatchLedger), others
+    // see it in the next heartbeat. One write fewer per flight here, one
+    // wake-up fewer on every coordinator and monitor.
+    if (!next || draining) publish_status();
     return next;
   }
 

@@ -43,11 +43,15 @@ void DispatchLedger::record_status(const WorkerReport& s, Clock::time_point now)
     w.last_sequence = 0;
     w.blocked_until_sequence = 0;
     w.sent_since_status = 0;
+    w.returned_since_status = 0;
   }
   w.participant = s.participant;
   w.instance = s.instance;
   if (s.sequence < w.last_sequence && was_alive) return;  // out of order
-  if (s.sequence != w.last_sequence) w.sent_since_status = 0;
+  if (s.sequence != w.last_sequence) {
+    w.sent_since_status = 0;
+    w.returned_since_status = 0;
+  }
   w.last_sequence = s.sequence;
   w.slots = s.slots;
   w.prefetch = s.prefetch;
@@ -219,14 +223,16 @@ bool DispatchLedger::is_ready(const Worker& w) const {
 int DispatchLedger::room(const Worker& w) const {
   if (!is_ready(w) || w.last_sequence < w.blocked_until_sequence) return 0;
   const int accepts = static_cast<int>(std::max(w.free_slots, w.accepting));
-  const int advertised = accepts - static_cast<int>(w.sent_since_status);
+  const int advertised =
+      accepts - static_cast<int>(w.sent_since_status) + static_cast<int>(w.returned_since_status);
   const int own_limit = static_cast<int>(w.slots + w.prefetch) - w.in_flight;
   return std::max(0, std::min(advertised, own_limit));
 }
 
 // The part of room() that starts running at once (free slots, not queue places).
 int DispatchLedger::slot_room(const Worker& w) const {
-  const int free_now = std::min(static_cast<int>(w.free_slots) - static_cast<int>(w.sent_since_status),
+  const int free_now = std::min(static_cast<int>(w.free_slots) - static_cast<int>(w.sent_since_status) +
+                                    static_cast<int>(w.returned_since_status),
                                 static_cast<int>(w.slots) - w.in_flight);
   return std::max(0, std::min(room(w), free_now));
 }
@@ -374,6 +380,7 @@ void DispatchLedger::record_result(const ResultReport& r) {
       ++counters_.duplicates;
     else
       ++counters_.stale;
+    if (worker && r.kind != ResultKind::handed_back && t.sent_to.count(r.worker_id)) credit_return(*worker);
     end_attempt(t, r.attempt);
     return;
   }
@@ -397,13 +404,25 @@ void DispatchLedger::record_result(const ResultReport& r) {
       return;
     case ResultKind::error:
       worker->malformed_streak = 0;
+      credit_return(*worker);
       take_error(i, r);
       return;
     case ResultKind::ok:
       worker->malformed_streak = 0;
+      credit_return(*worker);
       accept(i, r);
       return;
   }
+}
+
+// A result (ok or error) from `w` for an attempt sent to it: the worker let go
+// of the place that attempt held before publishing it, so that place may be
+// filled now rather than after the status the worker publishes next (one
+// round trip fewer per flight). room() still caps the worker at slots +
+// prefetch of this run's live attempts; with several runs on one worker a
+// place counted twice at most earns a hand-back.
+void DispatchLedger::credit_return(Worker& w) {
+  if (w.returned_since_status < w.sent_since_status + w.slots + w.prefetch) ++w.returned_since_status;
 }
 
 // The worker `worker_id` if `participant` is the one advertising it, else null.

@@ -10,7 +10,10 @@
 // for it (WorkerStatus free_slots / accepting), addressed to that one worker,
 // never more than it advertised and never more than its slots + prefetch of
 // this run at once, round-robin across workers, free slots before queue places,
-// so several runs (different run ids) can share one pool. Queue-ahead
+// so several runs (different run ids) can share one pool. A result from a
+// worker gives back the place its attempt held at once (no waiting for the
+// status that follows it), within the worker's slots + prefetch for this run;
+// a newer status replaces that reckoning. Queue-ahead
 // (prefetch) lets a worker start its next flight the instant one ends. The
 // last tasks of a batch (fewer than there are ready workers) are not queued
 // ahead: they wait for a free slot. A worker that receives more than it can
@@ -237,6 +240,7 @@ class DispatchLedger {
     std::uint32_t free_slots = 0;     // as advertised in the newest status
     std::uint32_t accepting = 0;      // same status
     std::uint32_t sent_since_status = 0;       // attempts made after that status arrived
+    std::uint32_t returned_since_status = 0;   // results of its attempts received after that status
     std::uint64_t blocked_until_sequence = 0;  // after a hand-back: nothing until a newer status
     int in_flight = 0;                // live attempts of this run on it
     int malformed_streak = 0;         // unusable results in a row
@@ -284,6 +288,7 @@ class DispatchLedger {
   void end_attempt(TaskState& t, std::uint32_t attempt);
   void expire_attempts(Clock::time_point now);
 
+  void credit_return(Worker& w);
   void deal(const std::vector<std::string>& ids, bool queue_places, std::size_t min_queued, Clock::time_point now,
             std::vector<PlannedAttempt>& out);
   PlannedAttempt make_attempt(const std::string& id, Worker& w, Clock::time_point now);

@@ -143,21 +143,34 @@ void BM_Flights_DdsVsLocal(benchmark::State& state) {
   if (!eval.wait_for_workers(30s, 2)) state.SkipWithError("workers did not join");
   eval.evaluate(renumbered(tasks), nullptr);  // warm up both
   local.evaluate(tasks, nullptr);
-  double local_s = 0, dds_s = 0;
+  double local_s = 0, dds_s = 0, local_cpu_s = 0, coord_cpu_s = 0;
+  const double a0 = cpu_s(a->pid()), b0 = cpu_s(b->pid());
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_s();
     benchmark::DoNotOptimize(local.evaluate(tasks, nullptr));
     const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = cpu_s();
     benchmark::DoNotOptimize(eval.evaluate(renumbered(tasks), nullptr));
     const auto t2 = std::chrono::steady_clock::now();
+    local_cpu_s += c1 - c0;
+    coord_cpu_s += cpu_s() - c1;
     local_s += std::chrono::duration<double>(t1 - t0).count();
     dds_s += std::chrono::duration<double>(t2 - t1).count();
     state.SetIterationTime(std::chrono::duration<double>(t2 - t0).count());
   }
   const double flights = static_cast<double>(state.iterations() * tasks.size());
+  const double workers_cpu_s = cpu_s(a->pid()) - a0 + cpu_s(b->pid()) - b0;
   state.counters["local_flights_per_s"] = flights / local_s;
   state.counters["dds_flights_per_s"] = flights / dds_s;
   state.counters["dds_vs_local"] = local_s / dds_s;
+  // CPU per flight (ms): in-process; over DDS the workers' and the coordinator's.
+  // On a machine whose cores are all busy (shared, or a full pool) throughput
+  // goes as CPU per flight, so their ratio is the load-independent figure.
+  state.counters["local_cpu_ms"] = local_cpu_s * 1e3 / flights;
+  state.counters["worker_cpu_ms"] = workers_cpu_s * 1e3 / flights;
+  state.counters["coord_cpu_ms"] = coord_cpu_s * 1e3 / flights;
+  state.counters["dds_vs_local_cpu"] = local_cpu_s / (workers_cpu_s + coord_cpu_s);
 }
 
 std::vector<EvalTask> trivial_flight() {

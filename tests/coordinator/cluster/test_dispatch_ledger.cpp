@@ -171,6 +171,29 @@ TEST_F(Ledger, JoinedWorkerGetsWorkUpToItsRoom) {
   EXPECT_EQ(second[0].attempt, 1u);
 }
 
+// A result gives its place back at once (before the worker's next status), never beyond slots + prefetch;
+// the next status replaces the reckoning, and a result that status already counted earns at most a hand-back.
+TEST_F(Ledger, ResultFreesItsPlaceBeforeTheNextStatus) {
+  begin(10);
+  join("A", 1, 1, t0);
+  const auto first = ledger->plan_attempts(t0);
+  ASSERT_EQ(first.size(), 2u) << "1 slot + 1 queue place";
+  ledger->record_result(answer(first[0]));
+  const auto refill = ledger->plan_attempts(t0 + 1ms);
+  ASSERT_EQ(refill.size(), 1u) << "the finished flight's place, without a status";
+  EXPECT_EQ(refill[0].worker_id, "A");
+  EXPECT_TRUE(ledger->plan_attempts(t0 + 1ms).empty()) << "still within slots + prefetch";
+  // The status published after that result: one slot running, one queued, nothing accepted.
+  status("A", 2, 1, 1, 0, 0, 2, t0 + 2ms);
+  EXPECT_TRUE(ledger->plan_attempts(t0 + 2ms).empty());
+  ledger->record_result(answer(first[1]));
+  EXPECT_EQ(ledger->plan_attempts(t0 + 3ms).size(), 1u);
+  ledger->record_result(answer(refill[0]));
+  ledger->record_result(answer(refill[0]));  // a duplicate frees nothing more than the cap allows
+  EXPECT_LE(ledger->plan_attempts(t0 + 4ms).size(), 1u);
+  EXPECT_EQ(counters().handed_back, 0u);
+}
+
 // Free slots on every worker are filled before any queue place.
 TEST_F(Ledger, FreeSlotsBeforeQueuePlaces) {
   begin(5);
