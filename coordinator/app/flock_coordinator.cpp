@@ -1,6 +1,7 @@
 // flock-coordinator: runs a co-optimisation from an experiment file (see
 // README.md "flock-coordinator"). Exit codes: 0 done, 1 runtime failure,
 // 2 bad command line or experiment file, 130 stopped by a signal (resumable).
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -45,6 +46,17 @@ void print_summary(const std::string& dir, const nlohmann::json& summary) {
             << "champion (min F): " << champion("champion_min_F") << "\n"
             << "champion (min Y): " << champion("champion_min_Y") << "\n"
             << "discriminator accuracy: " << fmt_score(summary["discriminator"], "accuracy") << "\n";
+}
+
+// This process's own CPU time and peak memory, without its spawned workers
+// (tests/bench/scale_bench.sh reads the line).
+void log_own_usage() {
+  rusage u{};
+  if (::getrusage(RUSAGE_SELF, &u) != 0) return;
+  const double user_s = static_cast<double>(u.ru_utime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec) * 1e-6;
+  const double sys_s = static_cast<double>(u.ru_stime.tv_sec) + static_cast<double>(u.ru_stime.tv_usec) * 1e-6;
+  spdlog::info("coordinator process: CPU {:.2f} s (user {:.2f} s + system {:.2f} s), peak RSS {:.1f} MB",
+               user_s + sys_s, user_s, sys_s, static_cast<double>(u.ru_maxrss) / 1024.0);
 }
 
 // What to say when the run stopped before its end (exit 130).
@@ -106,6 +118,7 @@ int run(const CoordinatorOptions& o, const Experiment& exp, const RunStart& star
     return 130;
   }
   print_summary(start.dir, summary);
+  log_own_usage();
   return 0;
 }
 

@@ -4,7 +4,7 @@
 # Server, each with the workers spawned by the coordinator. Checks that every
 # worker becomes ready, that every worker flies flights (prints min / max per
 # worker), and that the outputs are byte-identical to the in-process run.
-# Prints the time until all were ready and the coordinator's CPU and peak RSS.
+# Prints the time until all were ready and the coordinator's own CPU and peak RSS.
 # Speed targets live in tests/bench/scale_bench.sh, not here.
 # Run inside a private network namespace (ctest under tests/netns-run.sh).
 # Usage: scale64.sh FLOCK_COORDINATOR FLOCK_WORKER EXPERIMENT.json DOMAIN DISCOVERY_CLIENT.xml DISCOVERY_SERVER.xml [N]
@@ -52,17 +52,13 @@ check_run() {
   [ "$used" = "$n" ] || fail "$name: only $used of $n workers flew flights (min $lo, max $hi per worker)"
   [ "$lo" -ge 1 ] || fail "$name: a worker flew nothing"
   echo "ok: $name: $ready; outputs identical; flights per worker min $lo max $hi over $used workers;" \
-       "coordinator $(cat "$w/$name.time")"
-}
-timed() {  # timed NAME CMD...: runs CMD, CPU and peak RSS to $w/NAME.time
-  local name="$1"; shift
-  /usr/bin/time -f "CPU %U s user + %S s sys, peak RSS %M KB, wall %e s" -o "$w/$name.time" "$@"
+       "$(grep -o 'coordinator process: .*' "$log")"
 }
 
 "$coord" "$exp" --out "$w/local" --local-threads 2 > "$w/local.log" 2>&1 || fail "in-process run"
 
 # 1. Built-in loopback transports (no profile): SHM + UDP on 127.0.0.1.
-timed loopback "$coord" "$exp" --out "$w/loopback" --spawn-workers "$n" --worker-slots 1 --domain "$domain" \
+"$coord" "$exp" --out "$w/loopback" --spawn-workers "$n" --worker-slots 1 --domain "$domain" \
   > "$w/loopback.log" 2>&1 || fail "loopback run with $n spawned workers"
 check_run loopback "$w/loopback.log"
 
@@ -70,7 +66,7 @@ check_run loopback "$w/loopback.log"
 command -v fast-discovery-server > /dev/null || fail "fast-discovery-server (Fast DDS tools) is not installed"
 fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" -x "$dss" > "$w/ds-server.log" 2>&1 &
 ds_pid=$!
-ROS_DISCOVERY_SERVER="127.0.0.1:$ds_port" timed ds "$coord" "$exp" --out "$w/ds" --spawn-workers "$n" \
+ROS_DISCOVERY_SERVER="127.0.0.1:$ds_port" "$coord" "$exp" --out "$w/ds" --spawn-workers "$n" \
   --worker-slots 1 --domain "$((domain + 1))" --profile "$dsc" > "$w/ds.log" 2>&1 \
   || fail "discovery-server run with $n spawned workers"
 check_run ds "$w/ds.log"
