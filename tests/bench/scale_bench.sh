@@ -15,7 +15,7 @@ build="${1:-$here/build}"; n="${2:-64}"; k="${3:-4}"
 coord="$build/coordinator/flock-coordinator"
 exp="$here/tests/bench/scale200.json"
 dsc="$here/deploy/fastdds/discovery-client.xml"; dss="$here/deploy/fastdds/discovery-server.xml"
-domain="${BENCH_DOMAIN:-212}"; ds_port=11912
+domain="${BENCH_DOMAIN:-218}"; ds_port=11912  # domains 218, 219
 w="$(mktemp -d /tmp/privflock-scale-bench.XXXXXX)"
 ds_pid=""
 cleanup() { [ -n "$ds_pid" ] && kill -TERM "$ds_pid" 2>/dev/null; sleep 0.2; rm -rf "$w"; }

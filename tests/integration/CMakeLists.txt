@@ -102,8 +102,9 @@ add_test(NAME launch_workers_deploy
 set_tests_properties(launch_workers_deploy PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED privflock_deb)
 
 # Scale (issue 16): 64 single-slot flock-worker processes spawned by the
-# coordinator, on the built-in loopback transports (DDS domain 210) and
-# through a Discovery Server on 127.0.0.1 (domain 211): every worker ready,
+# coordinator, on the built-in loopback transports (DDS domain 210), as a
+# standing pool started before the coordinator (212) and through a Discovery
+# Server on 127.0.0.1 (domain 211): every worker ready,
 # every worker flies, outputs byte-identical to in-process. Labelled "scale":
 # `ctest -L scale` runs only this test. RUN_SERIAL: 64 processes on the machine.
 add_test(NAME scale64

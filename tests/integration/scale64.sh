@@ -1,21 +1,25 @@
 #!/usr/bin/env bash
 # 64 flock-worker processes (one slot each) on one machine (issue 16 "Scale"):
-# a run on the built-in loopback transports and one through a Discovery
-# Server, each with the workers spawned by the coordinator. Checks that every
+# runs on the built-in loopback transports (workers spawned by the coordinator,
+# and a standing pool started before it) and through a Discovery Server
+# (spawned). Checks that every
 # worker becomes ready, that every worker flies flights (prints min / max per
 # worker), and that the outputs are byte-identical to the in-process run.
 # Prints the time until all were ready and the coordinator's own CPU and peak RSS.
 # Speed targets live in tests/bench/scale_bench.sh, not here.
 # Run inside a private network namespace (ctest under tests/netns-run.sh).
 # Usage: scale64.sh FLOCK_COORDINATOR FLOCK_WORKER EXPERIMENT.json DOMAIN DISCOVERY_CLIENT.xml DISCOVERY_SERVER.xml [N]
-#   DOMAIN: the loopback run's; the Discovery Server run uses DOMAIN + 1.
+#   DOMAIN: the spawned loopback run's; the Discovery Server run uses DOMAIN + 1, a
+#   standing pool of N workers started before its coordinator DOMAIN + 2.
 set -euo pipefail
 coord="$1"; worker="$2"; exp="$3"; domain="$4"; dsc="$5"; dss="$6"; n="${7:-64}"
 ds_port=11911  # not 11811: other tests of this namespace may run a server there
 w="$(mktemp -d /tmp/privflock-scale.XXXXXX)"
 ds_pid=""
+pool=()
 cleanup() {
   [ -n "$ds_pid" ] && kill -TERM "$ds_pid" 2>/dev/null || true
+  for p in "${pool[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   wait 2>/dev/null || true
   rm -rf "$w"
 }
@@ -61,6 +65,20 @@ check_run() {
 "$coord" "$exp" --out "$w/loopback" --spawn-workers "$n" --worker-slots 1 --domain "$domain" \
   > "$w/loopback.log" 2>&1 || fail "loopback run with $n spawned workers"
 check_run loopback "$w/loopback.log"
+
+# 1b. The same with a standing pool: 64 workers started first (participant ids
+# 0..63, announcing only to ids 0..3), the coordinator after them (a high id,
+# announcing to 0..119): it must still find and feed them all.
+for i in $(seq 1 "$n"); do
+  "$worker" --slots 1 --domain "$((domain + 2))" --name "pool-$i" --lease 3 > "$w/pool-$i.wlog" 2>&1 &
+  pool+=($!)
+done
+timeout 120 "$coord" "$exp" --out "$w/standing" --workers --min-workers "$n" --domain "$((domain + 2))" \
+  > "$w/standing.log" 2>&1 || fail "standing-pool run with $n workers (exit $?; 124: still waiting after 120 s)"
+for p in "${pool[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+for p in "${pool[@]}"; do wait "$p" 2>/dev/null || true; done
+pool=()
+check_run standing "$w/standing.log"
 
 # 2. Discovery Server (deploy/fastdds/discovery-client.xml), the server on 127.0.0.1.
 command -v fast-discovery-server > /dev/null || fail "fast-discovery-server (Fast DDS tools) is not installed"
