@@ -61,6 +61,10 @@ check_run() {
 
 "$coord" "$exp" --out "$w/local" --local-threads 2 > "$w/local.log" 2>&1 || fail "in-process run"
 
+# The loopback cases use the built-in transports (loopback-only too), even where
+# tests/netns-run.sh could not make a namespace and set loopback.xml as the default.
+unset FASTRTPS_DEFAULT_PROFILES_FILE
+
 # 1. Built-in loopback transports (no profile): SHM + UDP on 127.0.0.1.
 "$coord" "$exp" --out "$w/loopback" --spawn-workers "$n" --worker-slots 1 --domain "$domain" \
   > "$w/loopback.log" 2>&1 || fail "loopback run with $n spawned workers"
@@ -81,6 +85,12 @@ pool=()
 check_run standing "$w/standing.log"
 
 # 2. Discovery Server (deploy/fastdds/discovery-client.xml), the server on 127.0.0.1.
+# Its clients listen on every interface: only inside a private namespace.
+if [ "${PRIVFLOCK_LOOPBACK_ONLY:-}" = 1 ]; then
+  echo "skipped: the Discovery Server case needs a private network namespace (tests/netns-run.sh as root)"
+  echo "1 passed"
+  exit 0
+fi
 command -v fast-discovery-server > /dev/null || fail "fast-discovery-server (Fast DDS tools) is not installed"
 fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" -x "$dss" > "$w/ds-server.log" 2>&1 &
 ds_pid=$!
