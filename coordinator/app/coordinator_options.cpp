@@ -29,7 +29,8 @@ std::optional<int> parse_coordinator_options(int argc, char** argv, CoordinatorO
       "Run flights on the flock-worker pool of the DDS domain (waits, saying so, while no worker is there)");
   app.add_option("--spawn-workers", o.spawn_workers,
                  "Start N local flock-worker processes (loopback-only transports unless --profile) and run on "
-                 "them over DDS; they are stopped at the end. Implies --workers")
+                 "them over DDS, once all are ready (at most max(30 s, 1 s per worker), then with those there); "
+                 "they are stopped at the end. Implies --workers")
       ->check(CLI::Range(1, 1024));
   app.add_option("--min-workers", o.min_workers,
                  "With --workers: start only once this many workers are ready (default 1; workers may still "
