@@ -8,6 +8,7 @@
 #                                 flock-plot, flock-import-torch-weights (Python launchers, /usr/bin/python3)
 #   share/privflock/python/       the Python code the launchers load (plot/, weights_format.py, ...)
 #   share/privflock/experiments/  the example experiments (deploy/experiments)
+#   share/privflock/security/     make-pki.sh (deploy/security): keys and signed documents of a secure cluster
 #   share/doc/privflock/          README.md, deploy/README.md, docs/*.md
 #   lib/systemd/system/           flock-worker@.service, flock-discovery.service (for this prefix)
 #   CONFDIR                       worker.env, fastdds/*.xml: /etc/privflock for prefix /usr,
@@ -28,6 +29,8 @@ install(DIRECTORY tools/plot tools/reproduce DESTINATION share/privflock/python
 install(FILES tools/weights_format.py tools/torch_reference.py DESTINATION share/privflock/python)
 
 install(DIRECTORY deploy/experiments/ DESTINATION share/privflock/experiments FILES_MATCHING PATTERN "*.json")
+# DDS Security: the PKI maker (deploy/README.md "A secure cluster"; needs the openssl command).
+install(PROGRAMS deploy/security/make-pki.sh DESTINATION share/privflock/security)
 
 install(FILES README.md DESTINATION share/doc/privflock)
 install(FILES deploy/README.md DESTINATION share/doc/privflock/deploy)

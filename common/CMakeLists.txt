@@ -31,7 +31,11 @@ add_library(privflock_common STATIC
   wire.cpp
   atomic_file.cpp
   dds.cpp
+  dds_security.cpp
   task_filter.cpp
 )
 target_include_directories(privflock_common PUBLIC "${PROJECT_SOURCE_DIR}")
+# OpenSSL (libssl-dev): the security files are checked before Fast DDS sees them (common/dds_security.hpp).
+find_package(OpenSSL REQUIRED)
 target_link_libraries(privflock_common PUBLIC privflock_build_info privflock_idl fastrtps nlohmann_json::nlohmann_json spdlog::spdlog)
+target_link_libraries(privflock_common PRIVATE OpenSSL::Crypto)

@@ -1,5 +1,6 @@
 #include "common/dds.hpp"
 
+#include "common/dds_security.hpp"
 #include "common/task_filter.hpp"
 
 #include <cstdlib>
@@ -13,6 +14,9 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -181,8 +185,18 @@ void load_profiles_file(const std::string& path) {
 }
 
 Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantListener* listener)
-    : domain_(s.domain) {
+    : domain_(s.domain), security_(s.security) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // Fast DDS's own log (2.9.1 writes it on stdout by default) goes to stderr:
+  // stdout is for a program's output (flock-monitor --json, for one), and DDS
+  // Security reports every refused participant there.
+  static std::once_flag log_once;
+  std::call_once(log_once, [] {
+    auto consumer = std::make_unique<fdds::StdoutErrConsumer>();
+    consumer->stderr_threshold(fdds::Log::Kind::Info);
+    fdds::Log::ClearConsumers();
+    fdds::Log::RegisterConsumer(std::move(consumer));
+  });
   // PRIVFLOCK_DDS_LOG=warning|info shows Fast DDS's own log (errors only by default).
   if (const char* level = std::getenv("PRIVFLOCK_DDS_LOG"); level && *level) {
     const std::string l = level;
@@ -203,6 +217,7 @@ Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantLi
       throw std::runtime_error("Fast DDS profile " + file + ": participant profile '" + profile + "' not found");
   }
   if (!s.name.empty()) qos.name(s.name);
+  if (!s.security.empty()) apply_security(qos, check_security_dir(s.security));
   for (auto& t : qos.transport().user_transports)
     if (auto* shm = dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get()))
       spdlog::debug("participant SHM transport: segment {} bytes, max message {} bytes", shm->segment_size(),
@@ -231,7 +246,10 @@ Participant::Participant(const ParticipantSettings& s, fdds::DomainParticipantLi
   }
   if (!participant_)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(s.domain) +
-                             (s.profile.empty() ? std::string() : " with profile " + s.profile));
+                             (s.profile.empty() ? std::string() : " with profile " + s.profile) +
+                             (s.security.empty() ? std::string()
+                                                 : " with DDS Security from " + s.security +
+                                                       " (PRIVFLOCK_DDS_LOG=warning shows Fast DDS's reason)"));
   // Both ends of the tasks topic know the worker-id filter, so the coordinator filters writer-side.
   if (!ok(participant_->register_content_filter_factory(kWorkerIdFilterClass, &WorkerIdFilterFactory::instance()))) {
     factory->delete_participant(participant_);
@@ -253,6 +271,26 @@ void Participant::enable() {
   if (!ok(participant_->enable()))
     throw std::runtime_error("cannot enable the DDS participant on domain " + std::to_string(domain_));
   enabled_.store(true);
+  if (security_.empty()) return;
+  // With DDS Security an endpoint the node's permissions do not allow fails to
+  // enable (Fast DDS only logs it); say which, naming the permissions file.
+  std::string denied;
+  std::vector<fdds::DataWriter*> writers;
+  publisher_->get_datawriters(writers);
+  for (auto* w : writers)
+    if (!w->is_enabled()) denied += std::string(denied.empty() ? "" : ", ") + "publish " + w->get_topic()->get_name();
+  std::vector<fdds::DataReader*> readers;
+  subscriber_->get_datareaders(readers);
+  for (auto* r : readers)
+    if (!r->is_enabled()) {
+      const fdds::TopicDescription* t = r->get_topicdescription();
+      const auto* cft = dynamic_cast<const fdds::ContentFilteredTopic*>(t);
+      denied += std::string(denied.empty() ? "" : ", ") + "read " +
+                (cft ? cft->get_related_topic()->get_name() : t->get_name());
+    }
+  if (!denied.empty())
+    throw SecurityError("security file " + security_ + "/permissions.p7s does not allow this node to " + denied +
+                        " (a folder of another role? see deploy/security/make-pki.sh)");
 }
 
 Participant::~Participant() {

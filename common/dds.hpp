@@ -79,6 +79,8 @@ struct ParticipantSettings {
                            // loopback-only transports (SHM + UDPv4 on 127.0.0.1)
   double lease_s = 3.0;    // participant lease (s); announcements every lease_s / 3
   std::string name;        // participant name, shown by DDS tools
+  std::string security;    // DDS Security: a node folder of deploy/security/make-pki.sh ("" = none);
+                           // checked first (common/dds_security.hpp), SecurityError when bad
 };
 
 // Loads a Fast DDS XML profiles file once per process (a second call for the
@@ -99,7 +101,9 @@ void load_profiles_file(const std::string& path);
 // window.) Writes on a disabled participant's writers fail.
 class Participant {
  public:
-  // Throws std::runtime_error when the profile or the participant fails.
+  // Throws SecurityError (common/dds_security.hpp) when settings.security's
+  // files are bad or cannot be combined with the profile's discovery, and
+  // std::runtime_error when the profile or the participant fails.
   explicit Participant(const ParticipantSettings& settings,
                        fdds::DomainParticipantListener* listener = nullptr);
   ~Participant();
@@ -107,7 +111,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   // Starts discovery (idempotent, thread-safe). Throws std::runtime_error when
-  // Fast DDS refuses.
+  // Fast DDS refuses, and SecurityError naming the topics when the node's
+  // permissions do not allow one of its readers or writers.
   void enable();
   bool enabled() const { return enabled_.load(); }
 
@@ -139,6 +144,7 @@ class Participant {
 
  private:
   int domain_ = 0;
+  std::string security_;  // the node's security folder ("" = plain)
   std::atomic<bool> enabled_{false};
   std::mutex enable_mutex_;
   fdds::DomainParticipant* participant_ = nullptr;  // owned (factory-allocated)

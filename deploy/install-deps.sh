@@ -13,6 +13,8 @@ packages=(
   build-essential cmake ccache pkg-config git
   # DDS
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
+  # DDS Security: the security files are checked with OpenSSL; deploy/security/make-pki.sh uses its CLI
+  libssl-dev openssl
   # another vendor's DDS for the interoperability tests (tests/interop): Eclipse Cyclone DDS 0.10 and its idlc
   cyclonedds-dev cyclonedds-tools
   # physics, maths, logging, config, command lines

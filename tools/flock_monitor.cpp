@@ -21,6 +21,7 @@
 #include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/dds.hpp"
+#include "common/dds_security.hpp"
 #include "tools/monitor_dds.hpp"
 #include "tools/monitor_render.hpp"
 #include "tools/monitor_state.hpp"
@@ -32,6 +33,7 @@ namespace {
 struct Options {
   std::optional<int> domain;   // unset: FLOCK_DOMAIN, else 73
   std::string profile;         // Fast DDS XML profiles file
+  std::string security;        // DDS Security node folder ("" = plain DDS)
   std::string run;             // only this run ("" = all)
   double lease_s = 3.0;        // the workers' liveliness lease (s)
   bool once = false;
@@ -194,6 +196,9 @@ int parse_options(int argc, char** argv, Options& o) {
                  "Fast DDS XML profiles file whose default participant profile sets transports and discovery "
                  "(default: $FASTRTPS_DEFAULT_PROFILES_FILE, else loopback only: SHM + UDP on 127.0.0.1)")
       ->check(CLI::ExistingFile);
+  app.add_option("--security", o.security,
+                 "DDS Security: this monitor's folder made by deploy/security/make-pki.sh (nodes/monitor-N); "
+                 "bad or expired files are refused (exit 2). Not with a Discovery Server");
   app.add_option("--run", o.run, "Show only this run id (default: every run on the domain)");
   app.add_option("--lease", o.lease_s,
                  "The workers' liveliness lease in seconds (flock-worker --lease): a worker not heard for "
@@ -247,10 +252,14 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
   try {
-    DdsFeed feed(dds::ParticipantSettings{domain, o.profile, o.lease_s, "flock-monitor"}, o.lease_s);
+    if (!o.security.empty()) dds::check_security_dir(o.security);
+    DdsFeed feed(dds::ParticipantSettings{domain, o.profile, o.lease_s, "flock-monitor", o.security}, o.lease_s);
     if (o.once) return run_once(feed, o);
     if (o.follow) return run_follow(feed, o);
     return run_dashboard(feed, o);
+  } catch (const dds::SecurityError& e) {
+    std::fprintf(stderr, "flock-monitor: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flock-monitor: %s\n", e.what());
     return 1;

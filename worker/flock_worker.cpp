@@ -50,6 +50,7 @@
 #include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/dds.hpp"
+#include "common/dds_security.hpp"
 #include "common/wire.hpp"
 #include "worker/calibration.hpp"
 #include "worker/simulator.hpp"
@@ -69,6 +70,7 @@ struct WorkerOptions {
   std::string name;             // worker id; "" = host:pid
   std::optional<int> domain;    // DDS domain; unset = FLOCK_DOMAIN or 73
   std::string profile;          // Fast DDS XML profiles file
+  std::string security;         // DDS Security node folder ("" = plain DDS)
   double lease_s = 3.0;         // liveliness lease (s)
   bool calibration_only = false;  // --calibration: print the digest and exit
 };
@@ -107,7 +109,7 @@ class Worker : public fdds::DataReaderListener {
         lease_s_(o.lease_s),
         digest_(advertised_digest()),
         domain_(dds::resolve_domain(o.domain, ClusterConfig{}.domain)),
-        participant_(dds::ParticipantSettings{domain_, o.profile, o.lease_s, "flock-worker " + id_}) {
+        participant_(dds::ParticipantSettings{domain_, o.profile, o.lease_s, "flock-worker " + id_, o.security}) {
     auto& pub = participant_.publisher();
     auto& sub = participant_.subscriber();
     status_writer_ = pub.create_datawriter(&participant_.workers_topic(), dds::writer_qos(dds::TopicKind::workers, pub));
@@ -463,6 +465,10 @@ int main(int argc, char** argv) {
                  "Fast DDS XML profiles file whose default participant profile sets transports and discovery "
                  "(default: $FASTRTPS_DEFAULT_PROFILES_FILE, else loopback only: SHM + UDP on 127.0.0.1)")
       ->check(CLI::ExistingFile);
+  app.add_option("--security", o.security,
+                 "DDS Security: this worker's folder made by deploy/security/make-pki.sh (nodes/worker-N: "
+                 "identity_ca.pem, cert.pem, key.pem, permissions_ca.pem, governance.p7s, permissions.p7s); "
+                 "bad or expired files are refused (exit 2). Not with a Discovery Server");
   app.add_option("--lease", o.lease_s,
                  "Liveliness lease in seconds: coordinators treat this worker as dead when not heard from "
                  "for this long; heartbeats every lease/3 (default: 3)")
@@ -477,6 +483,14 @@ int main(int argc, char** argv) {
   }
   if (const char* lvl = std::getenv("SPDLOG_LEVEL"); lvl && std::string(lvl) == "debug")
     spdlog::set_level(spdlog::level::debug);
+  if (!o.security.empty()) {
+    try {
+      privflock::dds::check_security_dir(o.security);
+    } catch (const privflock::dds::SecurityError& e) {
+      std::fprintf(stderr, "flock-worker: %s\n", e.what());
+      return 2;
+    }
+  }
   if (o.calibration_only) {
     const std::uint64_t digest = advertised_digest();
     std::printf("calibration digest: %s\nreference flight: %.1f ms\n", digest_hex(digest).c_str(),
@@ -488,6 +502,9 @@ int main(int argc, char** argv) {
   try {
     Worker worker(o);
     return worker.run();
+  } catch (const privflock::dds::SecurityError& e) {
+    std::fprintf(stderr, "flock-worker: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     spdlog::error("flock-worker: {}", e.what());
     return 1;

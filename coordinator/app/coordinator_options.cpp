@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/cli.hpp"
+#include "common/dds_security.hpp"
 
 namespace privflock {
 
@@ -43,6 +44,13 @@ std::optional<int> parse_coordinator_options(int argc, char** argv, CoordinatorO
                  "Fast DDS XML profiles file (default: the experiment's cluster.profile, else "
                  "FASTRTPS_DEFAULT_PROFILES_FILE, else loopback-only transports)")
       ->check(CLI::ExistingFile);
+  app.add_option("--security", o.security,
+                 "DDS Security: this coordinator's folder made by deploy/security/make-pki.sh (identity_ca.pem, "
+                 "cert.pem, key.pem, permissions_ca.pem, governance.p7s, permissions.p7s); every worker and monitor "
+                 "must use security too. Bad or expired files are refused (exit 2). Not with a Discovery Server");
+  app.add_option("--worker-security", o.worker_security,
+                 "With --spawn-workers and --security: the folder of a worker node (make-pki.sh nodes/worker-N) "
+                 "that the spawned workers use");
   app.add_option("--worker-exe", o.worker_exe,
                  "flock-worker executable for --spawn-workers (default: next to this one)");
   app.add_option("--log-level", o.log_level, "Log level: trace, debug, info, warn, error")
@@ -52,6 +60,24 @@ std::optional<int> parse_coordinator_options(int argc, char** argv, CoordinatorO
   if (!o.out_dir.empty() && !o.resume_dir.empty()) {
     std::cerr << "flock-coordinator: give either --out (a new run) or --resume (an existing one), not both\n";
     return 2;
+  }
+  if (!o.security.empty() && o.spawn_workers > 0 && o.worker_security.empty()) {
+    std::cerr << "flock-coordinator: --spawn-workers with --security needs --worker-security DIR (a worker node's "
+                 "folder: the coordinator's own certificate may not publish results)\n";
+    return 2;
+  }
+  if (!o.worker_security.empty() && (o.security.empty() || o.spawn_workers == 0)) {
+    std::cerr << "flock-coordinator: --worker-security is for --spawn-workers with --security\n";
+    return 2;
+  }
+  for (const std::string* dir : {&o.security, &o.worker_security}) {
+    if (dir->empty()) continue;
+    try {
+      dds::check_security_dir(*dir);
+    } catch (const dds::SecurityError& e) {
+      std::cerr << "flock-coordinator: " << e.what() << "\n";
+      return 2;
+    }
   }
   return std::nullopt;
 }

@@ -19,6 +19,8 @@ struct CoordinatorOptions {
   std::optional<int> domain;    // --domain (else FLOCK_DOMAIN, else cluster.domain)
   std::string profile;          // --profile (else cluster.profile, else the environment, else loopback)
   std::string worker_exe;       // --worker-exe for --spawn-workers
+  std::string security;         // --security: this node's DDS Security folder ("" = plain DDS)
+  std::string worker_security;  // --worker-security: the spawned workers' folder (needed with --security)
 
   bool resuming() const { return !resume_dir.empty(); }
   bool dds() const { return use_workers || spawn_workers > 0; }

@@ -32,6 +32,7 @@ SpawnSettings spawn_settings(const CoordinatorOptions& o, const Experiment& exp,
   ss.slots = o.worker_slots;
   ss.domain = ps.domain;
   ss.profile = ps.profile;
+  ss.security = o.worker_security;
   ss.lease_s = exp.cluster.lease_s;
   ss.name_prefix = "local-" + std::to_string(::getpid());
   ss.log_dir = dir + "/workers";
@@ -69,6 +70,7 @@ FlightPool make_flight_pool(const CoordinatorOptions& o, const Experiment& exp, 
   ps.profile = o.profile.empty() ? exp.cluster.profile : o.profile;
   ps.lease_s = exp.cluster.lease_s;
   ps.name = "flock-coordinator " + run_id;
+  ps.security = o.security;
   if (o.spawn_workers > 0) {
     pool.watch = std::make_unique<SpawnWatch>();
     pool.spawner = std::make_unique<WorkerSpawner>(spawn_settings(o, exp, ps, dir),

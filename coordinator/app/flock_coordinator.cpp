@@ -13,6 +13,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
+#include "common/dds_security.hpp"
 #include "coordinator/app/coordinator_options.hpp"
 #include "coordinator/app/flight_pool.hpp"
 #include "coordinator/app/run_identity.hpp"
@@ -135,6 +136,9 @@ int main(int argc, char** argv) {
   SignalStopper stopper;
   try {
     return run(o, exp, start, stopper);
+  } catch (const privflock::dds::SecurityError& e) {
+    std::cerr << "flock-coordinator: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "flock-coordinator: " << e.what() << "\n";
     return 1;

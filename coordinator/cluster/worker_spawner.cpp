@@ -71,6 +71,10 @@ pid_t WorkerSpawner::spawn(const Child& c) const {
     args.push_back("--profile");
     args.push_back(s.profile);
   }
+  if (!s.security.empty()) {
+    args.push_back("--security");
+    args.push_back(s.security);
+  }
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

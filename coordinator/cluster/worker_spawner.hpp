@@ -26,6 +26,7 @@ struct SpawnSettings {
   int domain = 73;          // --domain
   std::string profile;      // --profile ("" = the worker's built-in loopback transports)
   double lease_s = 3.0;     // --lease
+  std::string security;     // --security ("" = plain DDS)
   std::string name_prefix;  // worker names: PREFIX-1, PREFIX-2, ...
   std::string log_dir;      // each worker's output goes to LOG_DIR/NAME.log
   int max_restarts = 3;     // per worker, after an unexpected exit

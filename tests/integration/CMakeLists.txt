@@ -100,3 +100,17 @@ set_tests_properties(package_deb PROPERTIES TIMEOUT 400 FIXTURES_REQUIRED privfl
 add_test(NAME launch_workers_deploy
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launch_workers_deploy.sh ${PROJECT_SOURCE_DIR} ${PRIVFLOCK_TEST_DEB} 230)
 set_tests_properties(launch_workers_deploy PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED privflock_deb)
+
+# DDS Security (issue 14): a PKI made by deploy/security/make-pki.sh inside the
+# test; a secure run byte-identical to the plain one; an unauthenticated
+# intruder (flock-security-probe) that sees nothing and reaches no one; worker
+# and monitor certificates that cannot publish what their role may not; bad
+# files (expired, another identity CA, permissions signed by the identity CA)
+# refused with exit 2 naming the file. Domain 211.
+add_executable(flock-security-probe security_probe.cpp)
+target_link_libraries(flock-security-probe PRIVATE privflock_common CLI11::CLI11)
+add_test(NAME security
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
+          $<TARGET_FILE:flock-monitor> $<TARGET_FILE:flock-security-probe> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json
+          211 ${PROJECT_SOURCE_DIR})
+set_tests_properties(security PROPERTIES TIMEOUT 600)
