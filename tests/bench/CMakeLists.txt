@@ -11,5 +11,6 @@ target_link_libraries(bench_discriminator PRIVATE privflock_adversary benchmark:
 # bench_dds: the DDS cluster (flights/s vs local, dispatch round trip, result ingest).
 add_executable(bench_dds bench_dds.cpp)
 target_link_libraries(bench_dds PRIVATE privflock_cluster privflock_worker benchmark::benchmark)
-target_compile_definitions(bench_dds PRIVATE FLOCK_WORKER_EXE="$<TARGET_FILE:flock-worker>")
+target_compile_definitions(bench_dds PRIVATE FLOCK_WORKER_EXE="$<TARGET_FILE:flock-worker>"
+                                            PRIVFLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_dds flock-worker)

@@ -5,6 +5,11 @@
 //   (target: median < 2 ms), next to the bare simulation time of that flight;
 // - ingest: ok results/s the coordinator accepts from a synthetic worker process
 //   answering every task at once with a 26 KB result (target >= 2,000/s).
+// - DDS Security (issue 14): the same flights alternately on a plain pool and on
+//   a secure pool (deploy/security/make-pki.sh PKI, made at the first use in
+//   BENCH_PKI or /tmp/privflock-bench-pki), secure_vs_plain = plain time /
+//   secure time (target >= 0.90 at the paper's 180 s flights), and the round
+//   trip of a trivial flight on both, alternately.
 // `bench_dds --fake-worker DOMAIN` is that synthetic worker.
 #include <algorithm>
 #include <atomic>
@@ -15,6 +20,7 @@
 #include <iterator>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -45,7 +51,7 @@ namespace {
 // BENCH_WORKER_EXE overrides the flock-worker binary (e.g. an older build, for a side-by-side run).
 const std::string kWorkerExe = std::getenv("BENCH_WORKER_EXE") ? std::getenv("BENCH_WORKER_EXE") : FLOCK_WORKER_EXE;
 const std::string kLogDir = "/tmp/privflock-bench-logs";
-// BENCH_DOMAIN moves the three benchmark domains (default 121, 122, 123) to D, D+1, D+2.
+// BENCH_DOMAIN moves the benchmark domains (default 121..126) to D..D+5.
 const int kDomainBase = std::getenv("BENCH_DOMAIN") ? std::atoi(std::getenv("BENCH_DOMAIN")) : 121;
 std::string g_self;  // this binary, for the fake worker
 
@@ -63,10 +69,37 @@ pdds::ParticipantSettings settings(int domain) {
   return s;
 }
 
-// One flock-worker x 1 slot; BENCH_PREFETCH=K passes --prefetch K (unset: the worker's default).
-std::unique_ptr<WorkerProcess> bench_worker(int domain, const std::string& name) {
+// The PKI of the secure benchmarks: BENCH_PKI, else made once in /tmp/privflock-bench-pki.
+std::string bench_pki() {
+  static const std::string dir = [] {
+    const char* env = std::getenv("BENCH_PKI");
+    std::string d = env && *env ? env : "/tmp/privflock-bench-pki";
+    const std::string cmd = std::string(PRIVFLOCK_SOURCE_DIR) + "/deploy/security/make-pki.sh " + d +
+                            " --coordinators 1 --workers 2 > /dev/null";
+    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("make-pki.sh failed: " + cmd);
+    return d;
+  }();
+  return dir;
+}
+
+// A node's folder in the bench PKI.
+std::string bench_node(const std::string& node) { return bench_pki() + "/nodes/" + node; }
+
+pdds::ParticipantSettings secure_settings(int domain) {
+  pdds::ParticipantSettings s = settings(domain);
+  s.security = bench_node("coordinator-1");
+  return s;
+}
+
+// One flock-worker x 1 slot; BENCH_PREFETCH=K passes --prefetch K (unset: the worker's default);
+// `security` = its --security folder ("" = plain).
+std::unique_ptr<WorkerProcess> bench_worker(int domain, const std::string& name, const std::string& security = "") {
   std::vector<std::string> args{kWorkerExe, "--domain", std::to_string(domain), "--name", name, "--slots", "1",
                                 "--lease", "3"};
+  if (!security.empty()) {
+    args.push_back("--security");
+    args.push_back(security);
+  }
   if (const char* k = std::getenv("BENCH_PREFETCH"); k && *k) {
     args.push_back("--prefetch");
     args.push_back(k);
@@ -203,6 +236,72 @@ void BM_RoundTrip_TrivialFlight(benchmark::State& state) {
   report_percentiles(state, ms);
 }
 
+// ---- DDS Security ----
+
+// The same batch alternately on a plain pool and on a secure pool (2 workers x
+// 1 slot each, one pool idle while the other flies). secure_vs_plain = plain
+// time / secure time: the throughput ratio (target >= 0.90 at 180 s).
+void BM_Flights_SecureVsPlain(benchmark::State& state) {
+  const int plain_domain = kDomainBase + 3, secure_domain = kDomainBase + 4;
+  const auto tasks = throughput_flights(state);
+  DdsEvaluator plain(settings(plain_domain), "bench-plain", bench_cluster(), expected_samples);
+  DdsEvaluator secure(secure_settings(secure_domain), "bench-secure", bench_cluster(), expected_samples);
+  auto a = bench_worker(plain_domain, "bench-plain-a"), b = bench_worker(plain_domain, "bench-plain-b");
+  auto sa = bench_worker(secure_domain, "bench-secure-a", bench_node("worker-1"));
+  auto sb = bench_worker(secure_domain, "bench-secure-b", bench_node("worker-2"));
+  if (!plain.wait_for_workers(30s, 2) || !secure.wait_for_workers(30s, 2)) state.SkipWithError("workers did not join");
+  plain.evaluate(renumbered(tasks), nullptr);  // warm up both
+  secure.evaluate(renumbered(tasks), nullptr);
+  double plain_s = 0, secure_s = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(plain.evaluate(renumbered(tasks), nullptr));
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(secure.evaluate(renumbered(tasks), nullptr));
+    const auto t2 = std::chrono::steady_clock::now();
+    plain_s += std::chrono::duration<double>(t1 - t0).count();
+    secure_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t0).count());
+  }
+  const double flights = static_cast<double>(state.iterations() * tasks.size());
+  state.counters["plain_flights_per_s"] = flights / plain_s;
+  state.counters["secure_flights_per_s"] = flights / secure_s;
+  state.counters["secure_vs_plain"] = plain_s / secure_s;
+}
+
+// The round trip of a trivial flight, alternately on a plain and a secure
+// worker: median and p99 of each.
+void BM_RoundTrip_SecureVsPlain(benchmark::State& state) {
+  const int plain_domain = kDomainBase + 1, secure_domain = kDomainBase + 5;
+  const auto tasks = trivial_flight();
+  DdsEvaluator plain(settings(plain_domain), "bench-rtt-plain", bench_cluster(), expected_samples);
+  DdsEvaluator secure(secure_settings(secure_domain), "bench-rtt-secure", bench_cluster(), expected_samples);
+  auto w = bench_worker(plain_domain, "bench-rtt-plain");
+  auto sw = bench_worker(secure_domain, "bench-rtt-secure", bench_node("worker-1"));
+  if (!plain.wait_for_workers(30s, 1) || !secure.wait_for_workers(30s, 1)) state.SkipWithError("workers did not join");
+  for (int i = 0; i < 20; ++i) {  // warm up
+    plain.evaluate(renumbered(tasks), nullptr);
+    secure.evaluate(renumbered(tasks), nullptr);
+  }
+  std::vector<double> plain_ms, secure_ms;
+  for (auto _ : state) {
+    for (auto* ev : {&plain, &secure}) {
+      auto batch = renumbered(tasks);
+      const auto t0 = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(ev->evaluate(batch, nullptr));
+      (ev == &plain ? plain_ms : secure_ms)
+          .push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+  for (auto* v : {&plain_ms, &secure_ms}) std::sort(v->begin(), v->end());
+  if (plain_ms.empty()) return;
+  const auto p99 = [](const std::vector<double>& v) { return v[std::min(v.size() - 1, v.size() * 99 / 100)]; };
+  state.counters["plain_median_ms"] = plain_ms[plain_ms.size() / 2];
+  state.counters["plain_p99_ms"] = p99(plain_ms);
+  state.counters["secure_median_ms"] = secure_ms[secure_ms.size() / 2];
+  state.counters["secure_p99_ms"] = p99(secure_ms);
+}
+
 // ---- ingest ----
 
 constexpr int kFakeSlots = 64;
@@ -314,6 +413,8 @@ BENCHMARK(BM_Flights_Dds2Workers)->Arg(20)->Arg(180)->Unit(benchmark::kMilliseco
 BENCHMARK(BM_Flights_DdsVsLocal)->Arg(20)->Arg(180)->Unit(benchmark::kMillisecond)->MinTime(6)->UseManualTime();
 BENCHMARK(BM_Simulate_TrivialFlight)->Unit(benchmark::kMillisecond)->Iterations(200);
 BENCHMARK(BM_RoundTrip_TrivialFlight)->Unit(benchmark::kMillisecond)->Iterations(300)->UseRealTime();
+BENCHMARK(BM_Flights_SecureVsPlain)->Arg(20)->Arg(180)->Unit(benchmark::kMillisecond)->MinTime(6)->UseManualTime();
+BENCHMARK(BM_RoundTrip_SecureVsPlain)->Unit(benchmark::kMillisecond)->Iterations(200)->UseRealTime();
 BENCHMARK(BM_Ingest_26KB_Results)->Arg(2000)->Unit(benchmark::kMillisecond)->Iterations(48)->UseRealTime();
 
 int main(int argc, char** argv) {
