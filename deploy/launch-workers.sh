@@ -18,6 +18,10 @@
 #   --domain D             DDS domain (default: $FLOCK_DOMAIN, else 73)
 #   --profile FILE         Fast DDS profile, a path on the remote hosts (e.g. .../deploy/fastdds/lan.xml)
 #   --discovery-server A   set ROS_DISCOVERY_SERVER=A on the workers ("ip:port;..."; with discovery-client.xml)
+#   --security DIR         DDS Security: the worker's node folder on the remote hosts (flock-worker
+#                          --security; copied there from deploy/security/make-pki.sh's nodes/worker-N);
+#                          %h in DIR is replaced by the remote host name, e.g. /etc/privflock/security/%h.
+#                          Not with --discovery-server (Fast DDS 2.9.1 cannot combine them)
 #   --lease S              the workers' liveliness lease in seconds (flock-worker --lease)
 #   --worker PATH          flock-worker on the remote hosts (default: flock-worker on their PATH)
 #   --state-dir DIR        remote folder for pid and log files (default: $PRIVFLOCK_STATE_DIR, else ~/.privflock)
@@ -52,7 +56,7 @@ set -euo pipefail
 usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; }
 die() { echo "launch-workers: $*" >&2; exit 2; }
 
-hosts_file=""; slots=""; domain="${FLOCK_DOMAIN:-73}"; profile=""; ds=""; lease=""
+hosts_file=""; slots=""; domain="${FLOCK_DOMAIN:-73}"; profile=""; ds=""; lease=""; security=""
 worker="flock-worker"; state_dir=""
 ssh_cmd="${FLOCK_SSH:-ssh -o BatchMode=yes -o ConnectTimeout=10}"
 scp_cmd="${FLOCK_SCP:-scp -q -o BatchMode=yes -o ConnectTimeout=10}"
@@ -64,6 +68,7 @@ while [ $# -gt 0 ]; do
     --profile) profile="${2:?}"; shift 2 ;;
     --discovery-server) ds="${2:?}"; shift 2 ;;
     --lease) lease="${2:?}"; shift 2 ;;
+    --security) security="${2:?}"; shift 2 ;;
     --worker) worker="${2:?}"; shift 2 ;;
     --state-dir) state_dir="${2:?}"; shift 2 ;;
     --ssh) ssh_cmd="${2:?}"; shift 2 ;;
@@ -84,6 +89,8 @@ is_uint "$domain" && [ "$domain" -le 232 ] || die "--domain must be 0..232, got 
 [ -z "$slots" ] || is_uint "$slots" || die "--slots must be a whole number, got '$slots'"
 is_uint "$grace" || die "--stop-grace must be whole seconds, got '$grace'"
 case "$ds" in *"'"*) die "--discovery-server must not hold a quote" ;; esac
+[ -z "$security" ] || [ -z "$ds" ] ||
+  die "--security cannot be combined with --discovery-server (Fast DDS 2.9.1 aborts); use a unicast-peers profile (deploy/fastdds/unicast-peers.xml)"
 
 # Parse the hosts file: "host [slots]".
 hosts=(); host_slots=(); n=0
@@ -135,7 +142,8 @@ $( [ -n "$ds" ] && echo "ROS_DISCOVERY_SERVER=$(q "$ds"); export ROS_DISCOVERY_S
 echo "== \$(date '+%F %T') starting on \$h" >> "\$log"
 nohup setsid $(q "$worker") --domain $domain --name "\$h" \
   $( [ -n "$s" ] && echo "--slots $s" ) $( [ -n "$lease" ] && echo "--lease $(q "$lease")" ) \
-  $( [ -n "$profile" ] && echo "--profile $(q "$profile")" ) >> "\$log" 2>&1 < /dev/null &
+  $( [ -n "$profile" ] && echo "--profile $(q "$profile")" ) \
+  $( [ -n "$security" ] && echo "--security \"\$(printf '%s' $(q "$security") | sed \"s/%h/\$h/g\")\"" ) >> "\$log" 2>&1 < /dev/null &
 p=\$!
 echo "\$p" > "\$pidf"
 sleep 2

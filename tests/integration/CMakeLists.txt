@@ -55,7 +55,8 @@ set_tests_properties(mixed_pool PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 # Across hosts: a coordinator host, two worker hosts and a discovery-server
 # host built from private namespaces on a private bridge (nshosts.sh); LAN
-# multicast (also N = 50 robots), a cut link, a Discovery Server; workers
+# multicast (also N = 50 robots), a cut link, a Discovery Server, DDS Security
+# over LAN multicast and over unicast peers with multicast off; workers
 # started by deploy/launch-workers.sh. Domains 221-223, only inside its own
 # namespaces. Skipped (77) where namespaces cannot be made.
 add_test(NAME multihost

@@ -9,6 +9,9 @@
 #      results of 72 KB, fragmented over UDP)
 #   2. a worker host's link cut mid-run, then plugged back in
 #   3. Discovery Server on the fourth host, multicast off everywhere
+#   4. DDS Security (a PKI made by deploy/security/make-pki.sh): over the LAN
+#      profile, and with multicast off over deploy/fastdds/unicast-peers.xml
+#      (addresses filled in); plain monitors see nothing
 # Every run's generations.jsonl, discriminator.bin and summary.json must equal
 # the in-process run's. Run it inside a private network namespace (make test
 # does); exits 77 (skipped) when namespaces cannot be made here.
@@ -190,6 +193,32 @@ echo "$out"
 [ -z "$(ls "$w"/state/*.pid 2>/dev/null)" ] || fail "pid files left after --stop"
 step "launch-workers --stop"
 
+# --- 4a. DDS Security over the LAN profile -----------------------------------
+"$repo/deploy/security/make-pki.sh" "$w/pki" --coordinators 1 --workers 2 --monitors 1 > "$w/pki.log" 2>&1 ||
+  fail "make-pki.sh"
+# Each host gets its node's folder (the hosts share this file system; deploy/README.md copies them).
+mkdir -p "$w/sec"
+cp -r "$w/pki/nodes/worker-1" "$w/sec/w1"; cp -r "$w/pki/nodes/worker-2" "$w/sec/w2"
+cp -r "$w/pki/nodes/coordinator-1" "$w/sec/coord"; cp -r "$w/pki/nodes/monitor-1" "$w/sec/monitor"
+secure_seen() {  # secure_seen PROFILE: worker ids a secure flock-monitor on coord sees alive
+  ns_exec coord "$monitor" --once --json --domain "$domain" --profile "$1" --security "$w/sec/monitor" --timeout 6 --settle 1 \
+    2> /dev/null | python3 -c 'import json,sys; d=json.load(sys.stdin); print(" ".join(sorted(x["worker_id"] for x in d["workers"] if x["presence"]=="alive")))' \
+    2> /dev/null || true
+}
+out="$(launch --slots 1 --profile "$lan" --security "$w/sec/%h")" || fail "launch-workers --security: $out"
+[ "$(grep -c ': started' <<< "$out")" = 2 ] || fail "launch-workers --security did not start 2 workers: $out"
+seen="$(secure_seen "$lan")"
+[ "$seen" = "w1 w2" ] || fail "a secure monitor over lan.xml saw '$seen', not 'w1 w2'"
+seen="$(seen_workers coord FLOCK_DOMAIN="$domain" FASTRTPS_DEFAULT_PROFILES_FILE="$lan")"
+[ -z "$seen" ] || fail "a plain monitor saw the secure workers '$seen'"
+s=$(date +%s)
+coord_run "$w/sec-lan" "$w/sec-lan.log" ns_exec coord timeout 60 "$coord" "$exp" --out "$w/sec-lan" --workers --min-workers 2 \
+  --domain "$domain" --profile "$lan" --security "$w/sec/coord" || fail "secure run over lan.xml"
+same "$w/sec-lan"
+[ "$(workers_used "$w/sec-lan/flights.jsonl")" = "w1 w2" ] || fail "secure flights were not spread over w1 and w2"
+out="$(launch --stop)" || fail "launch-workers --stop (secure): $out"
+step "secure LAN run identical in $(( $(date +%s) - s )) s; a plain monitor saw nothing"
+
 # --- 3. Discovery Server, multicast off --------------------------------------
 for h in coord w1 w2 ds; do ns_multicast "$h" off; done
 # With multicast off, multicast discovery (lan.xml) finds nobody.
@@ -198,6 +227,21 @@ probe=$ns_started
 seen="$(seen_workers coord FLOCK_DOMAIN="$domain" FASTRTPS_DEFAULT_PROFILES_FILE="$lan")"
 kill -TERM "$probe"; wait "$probe" 2>/dev/null || true
 [ -z "$seen" ] || fail "multicast still works after turning it off (saw '$seen')"
+
+# --- 4b. DDS Security with multicast off: unicast peers ------------------------
+sed -e 's|192.0.2.10|10.77.0.1|; s|192.0.2.11|10.77.0.11|; s|192.0.2.12|10.77.0.12|' \
+  "$repo/deploy/fastdds/unicast-peers.xml" > "$w/peers.xml"
+out="$(launch --slots 1 --profile "$w/peers.xml" --security "$w/sec/%h")" || fail "launch-workers (unicast peers): $out"
+[ "$(grep -c ': started' <<< "$out")" = 2 ] || fail "launch-workers (unicast peers) did not start 2 workers: $out"
+seen="$(secure_seen "$w/peers.xml")"
+[ "$seen" = "w1 w2" ] || fail "a secure monitor over unicast-peers.xml saw '$seen', not 'w1 w2'"
+s=$(date +%s)
+coord_run "$w/sec-peers" "$w/sec-peers.log" ns_exec coord timeout 60 "$coord" "$exp" --out "$w/sec-peers" --workers \
+  --min-workers 2 --domain "$domain" --profile "$w/peers.xml" --security "$w/sec/coord" || fail "secure run over unicast peers"
+same "$w/sec-peers"
+[ "$(workers_used "$w/sec-peers/flights.jsonl")" = "w1 w2" ] || fail "secure flights (unicast peers) not spread over w1 and w2"
+out="$(launch --stop)" || fail "launch-workers --stop (unicast peers): $out"
+step "secure run with multicast off over unicast-peers.xml identical in $(( $(date +%s) - s )) s"
 
 ns_start ds fast-discovery-server -i 0 -l 10.77.0.4 -p 11811 -x "$dss" > "$w/ds.log" 2>&1
 ds_pid=$ns_started
