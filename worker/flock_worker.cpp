@@ -321,6 +321,10 @@ class Worker : public fdds::DataReaderListener {
 
   void publish_status(std::optional<idl::WorkerState> forced = std::nullopt) {
     idl::WorkerStatus s;
+    // status_mutex_ first, for the snapshot too: a snapshot taken before another
+    // thread's but numbered after it went out with fewer flights_done than the
+    // sample before it (seen under load by interop_cyclone_bridge_run).
+    std::lock_guard order(status_mutex_);
     {
       std::lock_guard lock(mutex_);
       const int busy = static_cast<int>(running_tasks_.size() + queue_.size());
@@ -341,7 +345,6 @@ class Worker : public fdds::DataReaderListener {
     s.build_id(build_id());
     s.calibration_digest(digest_);
     s.slots(static_cast<std::uint32_t>(slots_));
-    std::lock_guard lock(status_mutex_);
     s.sequence_number(++status_sequence_);
     dds::set_key(s);
     if (!status_writer_->write(&s)) spdlog::warn("cannot publish worker status");
