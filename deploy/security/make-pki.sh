@@ -40,8 +40,9 @@
 #   --rotate NODE      give NODE a new key and certificate (its old certificate stays valid until it
 #                      expires: revoke it as well to shut the old one out)
 #   --revoke NODE      shut NODE out: a new permissions CA, governance and permissions re-signed for
-#                      every other node, NODE's folder removed. Copy permissions_ca.pem,
-#                      governance.p7s and permissions.p7s to every remaining node and restart them.
+#                      every other node, NODE's folder removed, NODE listed in ca/revoked.txt (never
+#                      made again under that name). Copy permissions_ca.pem, governance.p7s and
+#                      permissions.p7s to every remaining node and restart them.
 #   --force            replace the CAs (and so every certificate and document) even if they exist
 #   -h, --help         this text
 # Exit status: 0 done, 2 usage error, 1 an OpenSSL step failed.
@@ -128,7 +129,7 @@ CNF
 if [ "$force" = 1 ] || [ ! -f "$ca/identity_ca.pem" ] || [ ! -f "$ca/identity_ca.key" ]; then
   [ "$force" = 1 ] || [ ! -f "$ca/identity_ca.pem" ] || die "$ca/identity_ca.key is missing; use --force to make new CAs"
   make_ca identity_ca "privflock identity CA"
-  rm -rf "$out/nodes"/*  # every node certificate was signed by the old CA
+  rm -rf "$out/nodes"/* "$ca/revoked.txt"  # every node certificate was signed by the old CA
   echo "make-pki: new identity CA $ca/identity_ca.pem"
 fi
 if [ "$force" = 1 ] || [ ! -f "$ca/permissions_ca.pem" ] || [ ! -f "$ca/permissions_ca.key" ]; then
@@ -141,7 +142,8 @@ fi
 for node in "${revoke[@]}"; do
   [ -d "$out/nodes/$node" ] || die "--revoke $node: no such node in $out/nodes"
   rm -rf "$out/nodes/$node"
-  echo "make-pki: revoked $node"
+  echo "$node" >> "$ca/revoked.txt"
+  echo "make-pki: revoked $node (listed in $ca/revoked.txt: never re-created under that name)"
 done
 if [ ${#revoke[@]} -gt 0 ]; then
   make_ca permissions_ca "privflock permissions CA"
@@ -244,7 +246,10 @@ for i in $(seq 1 "$n_mon"); do wanted+=("monitor-$i"); done
 for node in "${rotate[@]}"; do
   [ -d "$out/nodes/$node" ] || die "--rotate $node: no such node in $out/nodes"
 done
-is_revoked() { local r; for r in "${revoke[@]}"; do [ "$r" = "$1" ] && return 0; done; return 1; }
+is_revoked() {
+  local r; for r in "${revoke[@]}"; do [ "$r" = "$1" ] && return 0; done
+  [ -f "$ca/revoked.txt" ] && grep -qxF "$1" "$ca/revoked.txt"
+}
 
 # Every node folder there is (old ones included), plus the ones asked for.
 all=("${wanted[@]}")
@@ -252,7 +257,10 @@ for d in "$out/nodes"/*/; do [ -d "$d" ] && all+=("$(basename "$d")"); done
 mapfile -t all < <(printf '%s\n' "${all[@]}" | sort -u -V)
 for node in "${all[@]}"; do
   [ -n "$node" ] || continue
-  is_revoked "$node" && continue
+  if is_revoked "$node"; then
+    for r in "${wanted[@]}"; do [ "$r" = "$node" ] && echo "make-pki: $node was revoked ($ca/revoked.txt): not re-created" >&2; done
+    continue
+  fi
   role="$(node_role "$node")"
   [ -n "$role" ] || { echo "make-pki: skipping $out/nodes/$node (not coordinator-N, worker-N or monitor-N)" >&2; continue; }
   dir="$out/nodes/$node"

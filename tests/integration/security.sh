@@ -8,8 +8,10 @@
 #   no one, and a plain flock-monitor sees nothing;
 # - a participant with a valid worker certificate cannot publish tasks or
 #   progress, one with a monitor certificate cannot publish anything (their
-#   writers are refused) and the secure flock-monitor shows no forged worker
-#   or run; the run's outputs are unchanged while they try;
+#   writers are refused), one with a valid worker certificate but permissions
+#   from a permissions CA of its own (past privflock's checks, through a
+#   profile) sees nothing and reaches no one, and the secure flock-monitor
+#   shows no forged worker or run; the run's outputs are unchanged meanwhile;
 # - an expired certificate, a certificate from another identity CA, permissions
 #   signed by the identity CA, a missing key and security with a Discovery
 #   Server are refused: exit 2, the message names the file (or the server);
@@ -34,6 +36,7 @@ cleanup() {
   rm -rf "$w"
 }
 trap cleanup EXIT
+[ -n "${SECURITY_KEEP:-}" ] && trap - EXIT  # SECURITY_KEEP=1: leave $w (and processes) for a look
 fail() { echo "FAIL: $*" >&2; for f in "$w"/*.log; do echo "== $f"; tail -n 8 "$f"; done >&2; exit 1; }
 wait_for() {  # wait_for PATTERN FILE SECONDS
   local end=$(( $(date +%s) + $3 ))
@@ -71,6 +74,34 @@ sum1="$(cat "$pki"/ca/*.pem "$n"/*/cert.pem | sha256sum)"
 [ "$sum1" = "$(cat "$pki"/ca/*.pem "$n"/*/cert.pem | sha256sum)" ] || fail "a second make-pki.sh changed a certificate"
 echo "ok: make-pki.sh (idempotent, keys 0600)"
 
+# A forger: worker-3's valid certificate and key, with permissions that grant it everything, signed
+# by a permissions CA of its own making (its governance too), so that its own Fast DDS accepts them;
+# it goes past privflock's checks through a profile that sets the dds.sec.* properties. Only the
+# other participants' access control can stop it.
+cp -r "$n/worker-3" "$w/forger"
+sed -e 's|<publish>.*</publish>||; s|<subscribe>.*</subscribe>|<publish><topics><topic>*</topic></topics></publish><subscribe><topics><topic>*</topic></topics></subscribe>|' \
+  "$n/worker-3/permissions.xml" > "$w/forger/permissions.xml"
+grep -q '<topic>\*</topic>' "$w/forger/permissions.xml" || fail "could not write the forger's permissions"
+openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:prime256v1 -out "$w/forger-ca.key" 2> /dev/null
+openssl req -x509 -new -sha256 -key "$w/forger-ca.key" -days 30 -subj "/O=privflock/CN=privflock permissions CA" \
+  -addext "basicConstraints=critical,CA:TRUE" -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" \
+  -out "$w/forger/permissions_ca.pem"
+for doc in permissions governance; do
+  src_xml="$w/forger/permissions.xml"; [ "$doc" = governance ] && src_xml="$pki/governance.xml"
+  openssl smime -sign -text -in "$src_xml" -out "$w/forger/$doc.p7s" -signer "$w/forger/permissions_ca.pem" \
+    -inkey "$w/forger-ca.key"
+done
+prop() { echo "<property><name>dds.sec.$1</name><value>$2</value></property>"; }
+props="<propertiesPolicy><properties>$(prop auth.plugin builtin.PKI-DH)$(prop access.plugin builtin.Access-Permissions)"
+props+="$(prop crypto.plugin builtin.AES-GCM-GMAC)"
+props+="$(prop auth.builtin.PKI-DH.identity_ca "file://$w/forger/identity_ca.pem")"
+props+="$(prop auth.builtin.PKI-DH.identity_certificate "file://$w/forger/cert.pem")"
+props+="$(prop auth.builtin.PKI-DH.private_key "file://$w/forger/key.pem")"
+props+="$(prop access.builtin.Access-Permissions.permissions_ca "file://$w/forger/permissions_ca.pem")"
+props+="$(prop access.builtin.Access-Permissions.governance "file://$w/forger/governance.p7s")"
+props+="$(prop access.builtin.Access-Permissions.permissions "file://$w/forger/permissions.p7s")</properties></propertiesPolicy>"
+awk -v p="$props" '{ print } /<rtps>/ && !done { print p; done = 1 }' "$src/deploy/fastdds/loopback.xml" > "$w/forger.xml"
+
 # The plain run, the reference.
 "$coord" "$exp" --out "$w/plain" --spawn-workers 2 --domain "$d" > "$w/plain.log" 2>&1 || fail "plain run"
 
@@ -86,6 +117,9 @@ as_worker=$!; pids+=($as_worker)
 "$probe" --domain "$d" --security "$n/monitor-1" --publish tasks,results,workers,progress --duration 30 \
   > "$w/as-monitor.out" 2> "$w/as-monitor.log" &
 as_monitor=$!; pids+=($as_monitor)
+"$probe" --domain "$d" --profile "$w/forger.xml" --publish tasks,progress,results,workers --duration 30 \
+  > "$w/forger.out" 2> "$w/forger.log" &
+forger=$!; pids+=($forger)
 sleep 3
 # A secure monitor sees the two workers and nothing forged; a plain one sees nothing at all.
 "$mon" --once --json --domain "$d" --security "$n/monitor-1" --timeout 10 > "$w/monitor.json" 2> "$w/monitor.log" ||
@@ -119,7 +153,14 @@ expect_line "$w/as-monitor.out" "read tasks: refused"
 expect_line "$w/as-monitor.out" "read results: refused"
 grep -qE "^read workers: samples [1-9]" "$w/as-monitor.out" ||
   { cat "$w/as-monitor.out" >&2; fail "the monitor certificate could not read worker status (its role may)"; }
-echo "ok: a worker certificate cannot publish tasks or progress, a monitor certificate cannot publish anything"
+wait "$forger" || fail "the forger (its own permissions CA) could not join at all: the test proves nothing"
+for t in tasks results workers progress; do
+  grep -qE "^write $t: written [1-9][0-9]*, readers matched 0$" "$w/forger.out" ||
+    { cat "$w/forger.out" >&2; fail "the forger's $t writes reached someone (or were not made)"; }
+  expect_line "$w/forger.out" "read $t: samples 0, writers matched 0"
+done
+echo "ok: a worker certificate cannot publish tasks or progress, a monitor certificate cannot publish anything;" \
+  "a worker certificate with permissions from a CA of its own sees nothing and reaches no one"
 stop_all
 
 # --spawn-workers with --worker-security; a plain flock-monitor, watching from before the start to

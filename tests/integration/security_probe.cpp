@@ -11,6 +11,8 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <mutex>
+#include <set>
 #include <memory>
 #include <string>
 #include <thread>
@@ -35,48 +37,77 @@ namespace {
 namespace fdds = eprosima::fastdds::dds;
 namespace pdds = privflock::dds;
 
+using eprosima::fastrtps::rtps::GUID_t;
 using eprosima::fastrtps::rtps::GuidPrefix_t;
 
-// True when `handle` is an endpoint of another participant than `self`.
-bool foreign(const fdds::InstanceHandle_t& handle, const GuidPrefix_t& self) {
-  eprosima::fastrtps::rtps::GUID_t guid;
+GUID_t guid_of(const fdds::InstanceHandle_t& handle) {
+  GUID_t guid;
   eprosima::fastrtps::rtps::iHandle2GUID(guid, handle);
-  return guid.guidPrefix != self;
+  return guid;
 }
 
-// Counts the samples a reader takes and the writers it matched, both only
-// from other participants (the probe's own writers match its readers).
-// Called on Fast DDS threads; touches only the atomics.
+// What a reader or writer saw, by the participant (GUID prefix) it came from:
+// the probe's own writers match its own readers, and only the others count.
+// Written on Fast DDS threads, read after the run.
+class Seen {
+ public:
+  void sample(const GuidPrefix_t& from) {
+    std::lock_guard lock(mutex_);
+    ++samples_[from];
+  }
+  void matched(const GUID_t& remote) {
+    std::lock_guard lock(mutex_);
+    matched_.insert(remote);
+  }
+  long samples_not_from(const std::set<GuidPrefix_t>& self) const {
+    std::lock_guard lock(mutex_);
+    long n = 0;
+    for (const auto& [prefix, count] : samples_)
+      if (!self.count(prefix)) n += count;
+    return n;
+  }
+  int matched_not_in(const std::set<GuidPrefix_t>& self) const {
+    std::lock_guard lock(mutex_);
+    int n = 0;
+    for (const auto& g : matched_) n += self.count(g.guidPrefix) == 0;
+    return n;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<GuidPrefix_t, long> samples_;
+  std::set<GUID_t> matched_;
+};
+
+// Takes every sample of a reader and records where it came from.
 template <class T>
 class Counter : public fdds::DataReaderListener {
  public:
-  GuidPrefix_t self;
-  std::atomic<long> samples{0};
-  std::atomic<int> matched{0};
+  Seen seen;
   void on_data_available(fdds::DataReader* reader) override {
     T sample;
     fdds::SampleInfo info;
     while (pdds::ok(reader->take_next_sample(&sample, &info)))
-      if (info.valid_data && info.sample_identity.writer_guid().guidPrefix != self) samples.fetch_add(1);
+      if (info.valid_data) seen.sample(info.sample_identity.writer_guid().guidPrefix);
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& st) override {
-    if (st.current_count_change > 0 && foreign(st.last_publication_handle, self)) matched.fetch_add(1);
+    if (st.current_count_change > 0) seen.matched(guid_of(st.last_publication_handle));
   }
 };
 
-// Counts the readers of other participants a writer matched.
+// Records the readers a writer matched.
 class WriterCounter : public fdds::DataWriterListener {
  public:
-  GuidPrefix_t self;
-  std::atomic<int> matched{0};
+  Seen seen;
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& st) override {
-    if (st.current_count_change > 0 && foreign(st.last_subscription_handle, self)) matched.fetch_add(1);
+    if (st.current_count_change > 0) seen.matched(guid_of(st.last_subscription_handle));
   }
 };
 
 struct Options {
   int domain = 211;
   std::string security;
+  std::string profile;
   std::vector<std::string> publish;  // tasks, results, workers, progress
   std::string target = "worker-1";   // worker_id of forged tasks
   double duration_s = 5;
@@ -91,6 +122,9 @@ int main(int argc, char** argv) {
                "publishes forged samples, then prints what it saw and what its writes reached"};
   app.add_option("--domain", o.domain, "DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--security", o.security, "Join with this node folder (default: plain DDS, unauthenticated)");
+  app.add_option("--profile", o.profile,
+                 "Fast DDS XML profiles file (a test can set the dds.sec.* properties there, past the checks "
+                 "of --security)");
   app.add_option("--publish", o.publish, "Topics to publish forged samples on: tasks, results, workers, progress")
       ->delimiter(',')
       ->check(CLI::IsMember({"tasks", "results", "workers", "progress"}));
@@ -100,7 +134,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000));
   if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
   try {
-    pdds::Participant part(pdds::ParticipantSettings{o.domain, "", 3.0, "flock-security-probe", o.security});
+    pdds::Participant part(pdds::ParticipantSettings{o.domain, o.profile, 3.0, "flock-security-probe", o.security});
     auto& pub = part.publisher();
     auto& sub = part.subscriber();
     Counter<privflock::idl::FlightTask> tasks;
@@ -112,8 +146,7 @@ int main(int argc, char** argv) {
       pdds::TopicKind kind;
       fdds::Topic* topic;
       fdds::DataReaderListener* listener;
-      std::atomic<long>* samples;
-      std::atomic<int>* matched;
+      Seen* seen;
       fdds::DataReader* reader = nullptr;
       fdds::DataWriter* writer = nullptr;
       // shared_ptr: the initializer list below copies each Topic.
@@ -122,15 +155,12 @@ int main(int argc, char** argv) {
       long written = 0;
     };
     std::vector<Topic> topics{
-        {"tasks", pdds::TopicKind::tasks, &part.tasks_topic(), &tasks, &tasks.samples, &tasks.matched},
-        {"results", pdds::TopicKind::results, &part.results_topic(), &results, &results.samples, &results.matched},
-        {"workers", pdds::TopicKind::workers, &part.workers_topic(), &workers, &workers.samples, &workers.matched},
-        {"progress", pdds::TopicKind::progress, &part.progress_topic(), &progress, &progress.samples, &progress.matched},
+        {"tasks", pdds::TopicKind::tasks, &part.tasks_topic(), &tasks, &tasks.seen},
+        {"results", pdds::TopicKind::results, &part.results_topic(), &results, &results.seen},
+        {"workers", pdds::TopicKind::workers, &part.workers_topic(), &workers, &workers.seen},
+        {"progress", pdds::TopicKind::progress, &part.progress_topic(), &progress, &progress.seen},
     };
-    const GuidPrefix_t self = part.participant().guid().guidPrefix;
-    tasks.self = results.self = workers.self = progress.self = self;
     for (auto& t : topics) {
-      t.writer_counter->self = self;
       // With security, an endpoint the node's permissions deny is created but fails to enable.
       t.reader = sub.create_datareader(t.topic, pdds::reader_qos(t.kind, sub), t.listener,
                                        fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
@@ -187,18 +217,27 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_until(start + period * (i + 1));
     }
     std::this_thread::sleep_until(start + std::chrono::duration<double>(o.duration_s));
+    // This participant's GUID prefixes: with DDS Security its endpoints'
+    // guid() keeps the prefix from before authentication, while the wire (and
+    // DomainParticipant::guid()) use the one derived from the certificate.
+    std::set<GuidPrefix_t> self{part.participant().guid().guidPrefix};
+    for (auto& t : topics) {
+      if (t.reader) self.insert(t.reader->guid().guidPrefix);
+      if (t.writer) self.insert(t.writer->guid().guidPrefix);
+    }
     for (auto& t : topics) {
       if (!t.reader || !t.reader->is_enabled()) {
         std::printf("read %s: refused\n", t.name.c_str());
       } else {
-        std::printf("read %s: samples %ld, writers matched %d\n", t.name.c_str(), t.samples->load(), t.matched->load());
+        std::printf("read %s: samples %ld, writers matched %d\n", t.name.c_str(), t.seen->samples_not_from(self),
+                    t.seen->matched_not_in(self));
       }
       if (!t.publish) continue;
       if (!t.writer || !t.writer->is_enabled()) {
         std::printf("write %s: refused\n", t.name.c_str());
       } else {
         std::printf("write %s: written %ld, readers matched %d\n", t.name.c_str(), t.written,
-                    t.writer_counter->matched.load());
+                    t.writer_counter->seen.matched_not_in(self));
       }
     }
     std::fflush(stdout);
