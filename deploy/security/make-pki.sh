@@ -37,6 +37,8 @@
 #                      default now), e.g. to stage a rotation
 #   --not-after T      ... until T (UTC, YYYYmmddHHMMSS; default now + --days)
 #   --domains A-B      DDS domain ids the documents cover (default 0-232)
+#   --data-protection K  ENCRYPT (default), SIGN or NONE: the governance's per-sample protection of
+#                      topic data, on top of the RTPS message encryption that always applies
 #   --rotate NODE      give NODE a new key and certificate (its old certificate stays valid until it
 #                      expires: revoke it as well to shut the old one out)
 #   --revoke NODE      shut NODE out: a new permissions CA, governance and permissions re-signed for
@@ -52,7 +54,7 @@ usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; }
 die() { echo "make-pki: $*" >&2; exit 2; }
 
 out=""; n_coord=1; n_work=0; n_mon=0; days=365; ca_days=3650; not_before=""; not_after=""
-dom_min=0; dom_max=232; force=0; rotate=(); revoke=()
+dom_min=0; dom_max=232; force=0; rotate=(); revoke=(); data_protection=ENCRYPT
 int_arg() { [[ "$2" =~ ^[0-9]+$ ]] || die "$1 needs a non-negative integer, got '${2:-}'"; }
 time_arg() { [[ "$2" =~ ^[0-9]{14}$ ]] || die "$1 needs a UTC time YYYYmmddHHMMSS, got '${2:-}'"; }
 while [ $# -gt 0 ]; do
@@ -69,6 +71,8 @@ while [ $# -gt 0 ]; do
                dom_min="${BASH_REMATCH[1]}"; dom_max="${BASH_REMATCH[2]}"
                [ "$dom_min" -le "$dom_max" ] && [ "$dom_max" -le 232 ] || die "--domains must be within 0-232, got '$2'"
                shift 2 ;;
+    --data-protection) case "${2:-}" in ENCRYPT|SIGN|NONE) data_protection="$2" ;;
+                         *) die "--data-protection must be ENCRYPT, SIGN or NONE, got '${2:-}'" ;; esac; shift 2 ;;
     --rotate) [ -n "${2:-}" ] || die "--rotate needs a node name"; rotate+=("$2"); shift 2 ;;
     --revoke) [ -n "${2:-}" ] || die "--revoke needs a node name"; revoke+=("$2"); shift 2 ;;
     --force) force=1; shift ;;
@@ -176,7 +180,7 @@ cat > "$out/governance.xml" <<XML
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>NONE</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <data_protection_kind>$data_protection</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>

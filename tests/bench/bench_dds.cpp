@@ -74,8 +74,11 @@ std::string bench_pki() {
   static const std::string dir = [] {
     const char* env = std::getenv("BENCH_PKI");
     std::string d = env && *env ? env : "/tmp/privflock-bench-pki";
+    // BENCH_PKI_ARGS: more make-pki.sh options (e.g. --data-protection NONE); the
+    // governance is rewritten with them on every start.
+    const char* extra = std::getenv("BENCH_PKI_ARGS");
     const std::string cmd = std::string(PRIVFLOCK_SOURCE_DIR) + "/deploy/security/make-pki.sh " + d +
-                            " --coordinators 1 --workers 2 > /dev/null";
+                            " --coordinators 1 --workers 2 " + (extra ? extra : "") + " > /dev/null";
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error("make-pki.sh failed: " + cmd);
     return d;
   }();

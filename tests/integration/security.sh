@@ -72,7 +72,13 @@ n="$pki/nodes"
 sum1="$(cat "$pki"/ca/*.pem "$n"/*/cert.pem | sha256sum)"
 "$src/deploy/security/make-pki.sh" "$pki" --coordinators 1 --workers 3 --monitors 1 > "$w/pki2.log" 2>&1 || fail "make-pki.sh again"
 [ "$sum1" = "$(cat "$pki"/ca/*.pem "$n"/*/cert.pem | sha256sum)" ] || fail "a second make-pki.sh changed a certificate"
-echo "ok: make-pki.sh (idempotent, keys 0600)"
+"$src/deploy/security/make-pki.sh" "$w/dp" --coordinators 0 --workers 1 --data-protection NONE > "$w/dp.log" 2>&1 ||
+  fail "make-pki.sh --data-protection NONE"
+grep -q "<data_protection_kind>NONE</data_protection_kind>" "$w/dp/governance.xml" || fail "--data-protection NONE not in the governance"
+grep -q "<rtps_protection_kind>ENCRYPT</rtps_protection_kind>" "$w/dp/governance.xml" || fail "--data-protection NONE turned RTPS encryption off"
+rc=0; "$src/deploy/security/make-pki.sh" "$w/dp" --data-protection OFF > /dev/null 2>&1 || rc=$?
+[ "$rc" = 2 ] || fail "make-pki.sh --data-protection OFF exited $rc, not 2"
+echo "ok: make-pki.sh (idempotent, keys 0600, --data-protection)"
 
 # A forger: worker-3's valid certificate and key, with permissions that grant it everything, signed
 # by a permissions CA of its own making (its governance too), so that its own Fast DDS accepts them;
