@@ -221,6 +221,8 @@ refused "a worker with a monitor's folder" "monitor-1/permissions.p7s does not a
   "$worker" --domain "$d" --security "$n/monitor-1"
 refused "security with a Discovery Server" "Discovery Server" \
   env ROS_DISCOVERY_SERVER=127.0.0.1:11811 "$worker" --domain "$d" --security "$n/worker-1"
+refused "security with a Discovery Server profile" "Discovery Server.*not SIMPLE" \
+  "$worker" --domain "$d" --profile "$src/deploy/fastdds/discovery-server.xml" --security "$n/worker-1"
 
 # Rotation: worker-2's new certificate joins. Revocation: after --revoke worker-2, its
 # old folder is shut out by the others (which have the new permissions CA and documents).
