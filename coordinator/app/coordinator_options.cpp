@@ -61,6 +61,11 @@ std::optional<int> parse_coordinator_options(int argc, char** argv, CoordinatorO
     std::cerr << "flock-coordinator: give either --out (a new run) or --resume (an existing one), not both\n";
     return 2;
   }
+  if (!o.security.empty() && !o.dds()) {
+    std::cerr << "flock-coordinator: --security is for runs over DDS (--workers or --spawn-workers); an "
+                 "in-process run joins no domain\n";
+    return 2;
+  }
   if (!o.security.empty() && o.spawn_workers > 0 && o.worker_security.empty()) {
     std::cerr << "flock-coordinator: --spawn-workers with --security needs --worker-security DIR (a worker node's "
                  "folder: the coordinator's own certificate may not publish results)\n";

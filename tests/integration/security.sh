@@ -187,8 +187,8 @@ refused() {  # refused WHAT PATTERN CMD...: CMD exits 2 and its stderr matches P
   local what=$1 pattern=$2; shift 2
   local rc=0; timeout 20 "$@" > "$w/refused.out" 2> "$w/refused.log" || rc=$?
   [ "$rc" = 2 ] || { cat "$w/refused.log" >&2; fail "$what: exit $rc, not 2"; }
-  grep -qE "$pattern" "$w/refused.log" || { cat "$w/refused.log" >&2; fail "$what: no message matching '$pattern'"; }
-  echo "ok: $what refused: $(grep -E -m 1 "$pattern" "$w/refused.log")"
+  grep -qE -e "$pattern" "$w/refused.log" || { cat "$w/refused.log" >&2; fail "$what: no message matching '$pattern'"; }
+  echo "ok: $what refused: $(grep -E -m 1 -e "$pattern" "$w/refused.log")"
 }
 "$src/deploy/security/make-pki.sh" "$w/old" --coordinators 0 --workers 1 \
   --not-before 20200101000000 --not-after 20210101000000 > "$w/old.log" 2>&1 || fail "make-pki.sh (expired)"
@@ -209,6 +209,10 @@ refused "permissions signed by the identity CA (coordinator)" "permissions.p7s: 
 [ -e "$w/never" ] && fail "a refused coordinator made its run directory"
 refused "permissions signed by the identity CA (monitor)" "permissions.p7s: is not signed by the permissions CA" \
   "$mon" --once --domain "$d" --security "$w/badperm"
+refused "--security without DDS" "--security is for runs over DDS" \
+  "$coord" "$exp" --out "$w/never" --security "$n/coordinator-1"
+refused "--spawn-workers --security without --worker-security" "needs --worker-security" \
+  "$coord" "$exp" --out "$w/never" --spawn-workers 2 --security "$n/coordinator-1"
 cp -r "$n/worker-1" "$w/nokey"; rm "$w/nokey/key.pem"
 refused "a missing key" "$w/nokey/key.pem: does not exist" "$worker" --domain "$d" --security "$w/nokey"
 cp "$n/worker-1/permissions.p7s" "$w/wrong-grant.p7s"
