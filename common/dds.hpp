@@ -104,6 +104,9 @@ class Participant {
   // Throws SecurityError (common/dds_security.hpp) when settings.security's
   // files are bad or cannot be combined with the profile's discovery, and
   // std::runtime_error when the profile or the participant fails.
+  // `listener` gets the discovery callbacks (on_participant_discovery ...)
+  // only: its status mask is empty, so every reader and writer keeps its own
+  // listener's callbacks.
   explicit Participant(const ParticipantSettings& settings,
                        fdds::DomainParticipantListener* listener = nullptr);
   ~Participant();
