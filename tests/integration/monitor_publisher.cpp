@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
 
-  privflock::dds::Participant part(privflock::dds::ParticipantSettings{o.domain, "", 3.0, "flock-test-publisher"});
+  privflock::dds::Participant part(privflock::dds::ParticipantSettings{o.domain, "", 3.0, "flock-test-publisher", ""});
   auto& pub = part.publisher();
   auto* progress = pub.create_datawriter(&part.progress_topic(),
                                          privflock::dds::writer_qos(privflock::dds::TopicKind::progress, pub));
