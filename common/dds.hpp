@@ -90,6 +90,8 @@ struct ParticipantSettings {
                            // loopback-only transports (SHM + UDPv4 on 127.0.0.1)
   double lease_s = 3.0;    // participant lease (s); announcements every lease_s / 3
   std::string name;        // participant name, shown by DDS tools
+  std::string security;    // DDS Security: a node folder of deploy/security/make-pki.sh ("" = none);
+                           // checked first (common/dds_security.hpp), SecurityError when bad
   // Built-in loopback transports only (profile ""): unicast discovery announces
   // to participant ids 0..local_peers-1 of this host (docs/design.md "DDS":
   // how many processes one host holds). Workers use kWorkerLocalPeers, so that
@@ -122,7 +124,9 @@ void load_profiles_file(const std::string& path);
 // window.) Writes on a disabled participant's writers fail.
 class Participant {
  public:
-  // Throws std::runtime_error when the profile or the participant fails.
+  // Throws SecurityError (common/dds_security.hpp) when settings.security's
+  // files are bad or cannot be combined with the profile's discovery, and
+  // std::runtime_error when the profile or the participant fails.
   // `listener` gets the discovery callbacks (on_participant_discovery ...)
   // only: its status mask is empty, so every reader and writer keeps its own
   // listener's callbacks.
@@ -133,7 +137,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   // Starts discovery (idempotent, thread-safe). Throws std::runtime_error when
-  // Fast DDS refuses.
+  // Fast DDS refuses, and SecurityError naming the topics when the node's
+  // permissions do not allow one of its readers or writers.
   void enable();
   bool enabled() const { return enabled_.load(); }
 
@@ -165,6 +170,7 @@ class Participant {
 
  private:
   int domain_ = 0;
+  std::string security_;  // the node's security folder ("" = plain)
   std::atomic<bool> enabled_{false};
   std::mutex enable_mutex_;
   fdds::DomainParticipant* participant_ = nullptr;  // owned (factory-allocated)

@@ -55,7 +55,8 @@ set_tests_properties(mixed_pool PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 # Across hosts: a coordinator host, two worker hosts and a discovery-server
 # host built from private namespaces on a private bridge (nshosts.sh); LAN
-# multicast (also N = 50 robots), a cut link, a Discovery Server; workers
+# multicast (also N = 50 robots), a cut link, a Discovery Server, DDS Security
+# over LAN multicast and over unicast peers with multicast off; workers
 # started by deploy/launch-workers.sh. Domains 221-223, only inside its own
 # namespaces. Skipped (77) where namespaces cannot be made.
 add_test(NAME multihost
@@ -112,3 +113,17 @@ add_test(NAME scale64
           ${PROJECT_SOURCE_DIR}/tests/data/scale64.json 210 ${PROJECT_SOURCE_DIR}/deploy/fastdds/discovery-client.xml
           ${PROJECT_SOURCE_DIR}/deploy/fastdds/discovery-server.xml 64)
 set_tests_properties(scale64 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS scale)
+
+# DDS Security (issue 14): a PKI made by deploy/security/make-pki.sh inside the
+# test; a secure run byte-identical to the plain one; an unauthenticated
+# intruder (flock-security-probe) that sees nothing and reaches no one; worker
+# and monitor certificates that cannot publish what their role may not; bad
+# files (expired, another identity CA, permissions signed by the identity CA)
+# refused with exit 2 naming the file. Domain 214.
+add_executable(flock-security-probe security_probe.cpp)
+target_link_libraries(flock-security-probe PRIVATE privflock_common CLI11::CLI11)
+add_test(NAME security
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security.sh $<TARGET_FILE:flock-coordinator> $<TARGET_FILE:flock-worker>
+          $<TARGET_FILE:flock-monitor> $<TARGET_FILE:flock-security-probe> ${PROJECT_SOURCE_DIR}/tests/data/tiny.json
+          214 ${PROJECT_SOURCE_DIR})
+set_tests_properties(security PROPERTIES TIMEOUT 600)
