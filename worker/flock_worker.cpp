@@ -103,10 +103,9 @@ using TaskKey = std::tuple<std::string, std::uint64_t, std::uint32_t>;  // run, 
 // itself only to the first local participant ids (where coordinators and
 // monitors sit; they reach every worker) and sizes its SHM segment from its slots.
 dds::ParticipantSettings participant_settings(const WorkerOptions& o, int domain, const std::string& id, int slots) {
-  dds::ParticipantSettings s{domain, o.profile, o.lease_s, "flock-worker " + id};
+  dds::ParticipantSettings s{domain, o.profile, o.lease_s, "flock-worker " + id, o.security};
   s.local_peers = dds::kWorkerLocalPeers;
   s.shm_segment_bytes = dds::worker_shm_segment_bytes(slots);
-  s.security = o.security;
   return s;
 }
 
