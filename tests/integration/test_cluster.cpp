@@ -248,9 +248,11 @@ TEST(Cluster, SigtermHandsBackAndExitsZero) {
 TEST(Cluster, SigtermHandsBackQueuedTasks) {
   ShmCleaner cleaner;
   const int domain = 112;
-  // Flights of 400 s (tens of ms each, not the 1-2 ms of the 20 s ones), so
-  // that a queue of tasks is still there when the signal lands.
-  auto tasks = short_flights(24, 0, 400.0);
+  // Flights of 1200 s (about 100 ms each, not the 1-2 ms of the 20 s ones), so
+  // that a queue of tasks is still there when the signal lands, and the run
+  // lasts several of the worker's heartbeats: a busy worker's status (which
+  // says how many tasks it holds) refreshes only at its heartbeat, lease / 3.
+  auto tasks = short_flights(24, 0, 1200.0);
   const auto want = local_reference(tasks);
   DdsEvaluator eval(settings(domain), "term-queue", test_cluster(), expected_samples);
   WorkerProcess a({kWorkerExe, "--domain", std::to_string(domain), "--name", "queuer", "--slots", "1", "--prefetch",

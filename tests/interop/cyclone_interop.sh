@@ -85,18 +85,24 @@ bridge_run)
   pids+=($!); follower=$!
   "$WORKER" --domain $B --name $real --slots 2 --lease 2 >"$tmp/worker.log" 2>&1 &
   pids+=($!); worker=$!
-  "$PEER" bridge --coordinator-domain $A --worker-domain $B --name $name 2>"$tmp/bridge.log" &
-  pids+=($!); bridge=$!
-  # The bridge relays the real worker's status: the monitor on A sees a worker named after the bridge.
-  wait_for "worker $name joined" "$tmp/monA.log" 20
   # A Cyclone status whose key is not its id's: the coordinator must ignore it
   # (it offers 4 task places that nobody would ever answer).
-  "$PEER" publish --domain $A --worker cyclone-badkey --run cyclone-decoy --bad-key --seconds 4 \
+  "$PEER" publish --domain $A --worker cyclone-badkey --run cyclone-decoy --bad-key --seconds 6 \
     >"$tmp/badkey.jsonl" 2>"$tmp/badkey.log" &
   pids+=($!); badkey=$!
   wait_for "worker cyclone-badkey joined" "$tmp/monA.log" 20
 
-  "$COORD" "$tiny" --out "$tmp/run" --workers --domain $A >"$tmp/coord.log" 2>&1 || fail "the run through the bridge"
+  # The coordinator first, alone: it waits for a worker, and the follower's
+  # tasks reader matches its writer before any task is sent (tasks are
+  # volatile: a follower matched late misses the first ones).
+  "$COORD" "$tiny" --out "$tmp/run" --workers --domain $A >"$tmp/coord.log" 2>&1 &
+  pids+=($!); coord=$!
+  wait_for "tasks reader matched 1 writer" "$tmp/follow.log" 20
+  "$PEER" bridge --coordinator-domain $A --worker-domain $B --name $name 2>"$tmp/bridge.log" &
+  pids+=($!); bridge=$!
+  # The bridge relays the real worker's status: the monitor on A sees a worker named after the bridge.
+  wait_for "worker $name joined" "$tmp/monA.log" 20
+  wait "$coord" || fail "the run through the bridge"
   for f in generations.jsonl discriminator.bin pretrain.json summary.json champions/min_F.csv champions/min_Y.csv; do
     cmp -s "$tmp/local/$f" "$tmp/run/$f" || fail "$f differs from the in-process run's"
   done

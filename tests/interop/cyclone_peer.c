@@ -369,8 +369,16 @@ static int follow(int domain, const char *out_path) {
   }
   fprintf(stderr, "cyclone_peer: following domain %d\n", domain);
   uint64_t counts[KINDS] = {0};
+  uint32_t task_writers = 0;
   while (!g_stop) {
     wait_a_little(ws);
+    // Tasks are a volatile stream: a test starts sending them only once this
+    // reader has matched the coordinator's writer (it waits for this line).
+    dds_subscription_matched_status_t tm;
+    if (dds_get_subscription_matched_status(readers[TASKS], &tm) == DDS_RETCODE_OK && tm.total_count > task_writers) {
+      task_writers = tm.total_count;
+      fprintf(stderr, "cyclone_peer: tasks reader matched %" PRIu32 " writer(s)\n", task_writers);
+    }
     for (int k = 0; k < KINDS; k++) {
       any_sample_t s;
       dds_sample_info_t info;
