@@ -358,7 +358,11 @@ TEST(Cluster, SurplusTasksAreHandedBack) {
 // Pins: a rogue results publisher (unknown tasks, NaN stats, duplicates) changes nothing and is counted.
 TEST(Cluster, RogueResultsAreDroppedAndCounted) {
   const int domain = 106;
-  auto tasks = short_flights(8, 0);
+  // Flights of 1200 s (about 100 ms each): the batch lasts long enough for the
+  // spam below to hit tasks still in flight. With 20 s flights the whole batch
+  // could finish before the first NaN result arrived (no malformed drop, 1 in
+  // a full suite after the scale merge made dispatch faster).
+  auto tasks = short_flights(8, 0, 1200.0);
   const auto want = local_reference(tasks);
   DdsEvaluator eval(settings(domain), "rogue", test_cluster(), expected_samples);
   WorkerProcess w(kWorkerExe, domain, "honest", 1, kLease_s, kLogDir);
