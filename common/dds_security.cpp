@@ -55,20 +55,23 @@ BioPtr read_file(const std::string& path) {
   return BioPtr(mem);
 }
 
+// What a memory BIO holds.
+std::string mem_text(BIO* b) {
+  char* data = nullptr;
+  const long n = BIO_get_mem_data(b, &data);
+  return std::string(data, static_cast<std::size_t>(n));
+}
+
 std::string asn1_time(const ASN1_TIME* t) {
   BioPtr b(BIO_new(BIO_s_mem()));
   ASN1_TIME_print(b.get(), t);
-  char* data = nullptr;
-  const long n = BIO_get_mem_data(b.get(), &data);
-  return std::string(data, static_cast<std::size_t>(n));
+  return mem_text(b.get());
 }
 
 std::string subject_rfc2253(X509* cert) {
   BioPtr b(BIO_new(BIO_s_mem()));
   X509_NAME_print_ex(b.get(), X509_get_subject_name(cert), 0, XN_FLAG_RFC2253);
-  char* data = nullptr;
-  const long n = BIO_get_mem_data(b.get(), &data);
-  return std::string(data, static_cast<std::size_t>(n));
+  return mem_text(b.get());
 }
 
 // A PEM certificate, valid now.
@@ -119,9 +122,7 @@ std::string check_signed_by(const std::string& path, X509* ca, const std::string
                               PKCS7_NOINTERN | PKCS7_NOVERIFY | PKCS7_TEXT);
   sk_X509_free(signers);
   if (ok != 1) fail(path, "is not signed by the permissions CA " + ca_path + openssl_error());
-  char* data = nullptr;
-  const long n = BIO_get_mem_data(out.get(), &data);
-  return std::string(data, static_cast<std::size_t>(n));
+  return mem_text(out.get());
 }
 
 }  // namespace
