@@ -43,15 +43,44 @@ idl::FlightSpec to_idl(const FlightSpec& spec) {
   return w;
 }
 
-FlightSpec from_idl(const idl::FlightSpec& w) {
-  FlightSpec spec;
+namespace {
+
+FlightConfig decode_flight_section(const std::string& text) {
   nlohmann::json j;
   try {
-    j = parse_json_strict(w.flight_json(), "spec.flight");
+    j = parse_json_strict(text, "spec.flight");
   } catch (const ConfigError& e) {
     throw ConfigError(std::string("spec.flight_json: ") + e.what());
   }
-  spec.flight = parse_flight(j, "spec.flight");
+  return parse_flight(j, "spec.flight");
+}
+
+// Everything of a spec but its flight section, which `spec` already holds.
+FlightSpec decode_spec_rest(const idl::FlightSpec& w, FlightSpec spec);
+
+}  // namespace
+
+FlightSpec from_idl(const idl::FlightSpec& w) {
+  FlightSpec spec;
+  spec.flight = decode_flight_section(w.flight_json());
+  return decode_spec_rest(w, std::move(spec));
+}
+
+FlightSpec from_idl(const idl::FlightSpec& w, FlightSectionCache& cache) {
+  if (!cache.valid || cache.json != w.flight_json()) {
+    cache.valid = false;
+    cache.flight = decode_flight_section(w.flight_json());  // throws: the cache stays invalid
+    cache.json = w.flight_json();
+    cache.valid = true;
+  }
+  FlightSpec spec;
+  spec.flight = cache.flight;
+  return decode_spec_rest(w, std::move(spec));
+}
+
+namespace {
+
+FlightSpec decode_spec_rest(const idl::FlightSpec& w, FlightSpec spec) {
   check_observation_rate(w.observation_hz(), "spec.observation_hz");
   spec.observation_hz = w.observation_hz();
   spec.seed = w.seed();
@@ -65,7 +94,14 @@ FlightSpec from_idl(const idl::FlightSpec& w) {
   return spec;
 }
 
+}  // namespace
+
 idl::FlightResult to_idl(const FlightResult& r) {
+  FlightResult copy = r;
+  return to_idl(std::move(copy));
+}
+
+idl::FlightResult to_idl(FlightResult&& r) {
   idl::FlightResult w;
   w.status(r.status == FlightStatus::ok ? idl::RESULT_OK : idl::RESULT_ERROR);
   w.error(r.error);
@@ -78,7 +114,7 @@ idl::FlightResult to_idl(const FlightResult& r) {
   w.stats(std::move(stats));
   w.robots(static_cast<std::uint32_t>(r.robots));
   w.observation_samples(static_cast<std::uint32_t>(r.observation_samples));
-  w.observations(r.observations);
+  w.observations(std::move(r.observations));
   w.wall_time_s(r.wall_time_s);
   return w;
 }

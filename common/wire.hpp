@@ -17,8 +17,23 @@ idl::FlightSpec to_idl(const FlightSpec& spec);
 // Throws ConfigError naming the bad field (flight JSON, gene, rate) on an invalid spec.
 FlightSpec from_idl(const idl::FlightSpec& wire);
 
+// The last flight section decoded and what it decoded to. Every task of a run
+// carries the same section, and decoding it (strict parse and range checks)
+// took ~13 us of a ~1.2 ms short flight; a section equal byte for byte to the
+// cached one is not decoded again (decoding is a pure function of the text).
+// Only a section that decoded without error is kept. One per thread.
+struct FlightSectionCache {
+  std::string json;
+  FlightConfig flight;
+  bool valid = false;
+};
+// As from_idl(wire), reusing `cache` for the flight section.
+FlightSpec from_idl(const idl::FlightSpec& wire, FlightSectionCache& cache);
+
 // Identity fields (run id, task id, attempt, worker id) are the caller's to set.
 idl::FlightResult to_idl(const FlightResult& result);
+// As above, moving the observations out of `result` instead of copying them.
+idl::FlightResult to_idl(FlightResult&& result);
 // Converts without judging the content (a collision count that is not one
 // becomes -1); see result_problem() for validation.
 FlightResult from_idl(const idl::FlightResult& wire);

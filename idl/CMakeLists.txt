@@ -1,6 +1,8 @@
 # DDS types: every .idl listed here is compiled by fastddsgen (with type
 # objects, so content filters and generic DDS tools can use them) into the
-# build tree and linked into privflock_idl. Add a type: add its file below.
+# build tree and linked into privflock_idl; cmake/OnceTypeRegistration.cmake
+# then makes its per-constructor type registration run once per process.
+# Add a type: add its file below.
 set(PRIVFLOCK_IDL_FILES
   flight.idl
   status.idl
@@ -19,7 +21,9 @@ foreach(_idl IN LISTS PRIVFLOCK_IDL_FILES)
     OUTPUT ${_outs}
     COMMAND ${CMAKE_COMMAND} -E make_directory "${_gen_dir}"
     COMMAND ${FASTDDSGEN} -typeobject -replace -d "${_gen_dir}" "${CMAKE_CURRENT_SOURCE_DIR}/${_idl}"
-    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${_idl}"
+    COMMAND ${CMAKE_COMMAND} "-DTYPE_OBJECT_FILE=${_gen_dir}/${_stem}TypeObject.cxx" "-DSTEM=${_stem}"
+            -P "${PROJECT_SOURCE_DIR}/cmake/OnceTypeRegistration.cmake"
+    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${_idl}" "${PROJECT_SOURCE_DIR}/cmake/OnceTypeRegistration.cmake"
     COMMENT "fastddsgen ${_idl}"
     VERBATIM)
   list(APPEND _gen_sources ${_outs})

@@ -278,7 +278,7 @@ class Worker : public fdds::DataReaderListener {
       draining = draining_ || quit_;
     }
     if (publish) {
-      write_result(t, result, ok ? idl::RESULT_OK : idl::RESULT_ERROR);
+      write_result(t, std::move(result), ok ? idl::RESULT_OK : idl::RESULT_ERROR);
       if (ok)
         spdlog::info("task {}/{} attempt {} ok in {:.3f} s", t.run_id(), t.task_id(), t.attempt(), wall_s);
       else
@@ -299,8 +299,10 @@ class Worker : public fdds::DataReaderListener {
   // Never throws: an invalid spec or any failure becomes an error result.
   static FlightResult simulate(const idl::FlightTask& t) {
     FlightResult r;
+    // Every task of a run carries the same flight section: decoded once per pool thread.
+    thread_local FlightSectionCache flight_section;
     try {
-      FlightSpec spec = from_idl(t.spec());
+      FlightSpec spec = from_idl(t.spec(), flight_section);
       return simulate_flight(spec);
     } catch (const ConfigError& e) {
       r.error = std::string("invalid flight spec: ") + e.what();
@@ -319,13 +321,14 @@ class Worker : public fdds::DataReaderListener {
     FlightResult r;
     r.status = FlightStatus::error;
     r.error = why;
-    write_result(t, r, idl::RESULT_HANDED_BACK);
+    write_result(t, std::move(r), idl::RESULT_HANDED_BACK);
   }
 
-  void write_result(const idl::FlightTask& t, const FlightResult& r, idl::ResultStatus status) {
+  // Takes the observations out of `r` (the rest of it stays readable).
+  void write_result(const idl::FlightTask& t, FlightResult&& r, idl::ResultStatus status) {
     idl::FlightResult w;
     try {
-      w = to_idl(r);
+      w = to_idl(std::move(r));
     } catch (const std::exception& e) {
       w = idl::FlightResult{};
       w.error(std::string("cannot encode result: ") + e.what());

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastrtps/types/TypeObjectFactory.h>
 #include <privflock_idl/flightPubSubTypes.h>
 #include <privflock_idl/statusPubSubTypes.h>
 
@@ -73,6 +74,77 @@ TEST(Wire, FlightSpecRoundTrip) {
   EXPECT_EQ(to_vector(out.genes), to_vector(spec.genes));
   EXPECT_EQ(out.seed, spec.seed);
   EXPECT_EQ(out.leader_id, 11);
+}
+
+// A worker decodes each run's flight section once (FlightSectionCache): a warm
+// cache gives the spec from_idl gives, a changed section is decoded again, a bad
+// one throws as without the cache and is not kept, and the checks outside the
+// section (genes, leader, rate) still run on every spec.
+TEST(Wire, FlightSectionCacheDecodesAsWithout) {
+  FlightSectionCache cache;
+  FlightSpec spec;
+  spec.flight.robots = 12;
+  spec.flight.robot.drag_per_s = 0.1 + 1e-16;
+  spec.genes = hand_tuned_genes(0.3, -0.7);
+  spec.seed = 5;
+  const idl::FlightSpec a = to_idl(spec);
+  for (int i = 0; i < 2; ++i) {  // cold, then warm
+    const FlightSpec out = from_idl(a, cache);
+    EXPECT_EQ(to_json(out.flight), to_json(from_idl(a).flight));
+    EXPECT_EQ(out.flight.robot.drag_per_s, spec.flight.robot.drag_per_s);
+    EXPECT_EQ(out.seed, 5u);
+    EXPECT_TRUE(cache.valid);
+  }
+  idl::FlightSpec b = a;
+  b.genes({1.0, 2.0});  // same section, bad genes: still refused
+  EXPECT_THROW(from_idl(b, cache), ConfigError);
+  b = a;
+  b.leader_id(11);
+  EXPECT_EQ(from_idl(b, cache).leader_id, 11);
+  b.leader_id(12);  // robots = 12 comes from the cached section
+  EXPECT_THROW(from_idl(b, cache), ConfigError);
+
+  spec.flight.robots = 7;  // another section replaces the cached one
+  const idl::FlightSpec c = to_idl(spec);
+  EXPECT_EQ(from_idl(c, cache).flight.robots, 7);
+  EXPECT_EQ(cache.json, c.flight_json());
+
+  idl::FlightSpec bad = a;
+  bad.flight_json(R"({"robots": 1})");
+  try {
+    from_idl(bad, cache);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("spec.flight.robots"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(cache.valid);
+  EXPECT_EQ(from_idl(a, cache).flight.robots, 12);
+}
+
+// Constructing a DDS sample registers the types once per process
+// (cmake/OnceTypeRegistration.cmake; the speed is bench_dds's business), and
+// they are registered: the factory knows them for content filters and type
+// information.
+TEST(Wire, TypesRegisteredOnceAndKnown) {
+  idl::FlightResult first;
+  (void)first;
+  auto* factory = eprosima::fastrtps::types::TypeObjectFactory::get_instance();
+  for (const char* name : {"privflock::idl::FlightSpec", "privflock::idl::FlightTask", "privflock::idl::FlightResult"}) {
+    EXPECT_NE(factory->get_type_object(name, true), nullptr) << name;
+    EXPECT_NE(factory->get_type_identifier(name, true), nullptr) << name;
+  }
+  idl::WorkerStatus status;
+  (void)status;
+  EXPECT_NE(factory->get_type_object("privflock::idl::WorkerStatus", true), nullptr);
+}
+
+// The result codec's move overload gives the same sample as the copying one.
+TEST(Wire, FlightResultMoveEncodesAsCopy) {
+  FlightResult r = sample_result();
+  const idl::FlightResult copied = to_idl(r);
+  const idl::FlightResult moved = to_idl(std::move(r));
+  EXPECT_EQ(copied, moved);
+  EXPECT_EQ(r.error, "");  // the rest stays readable
 }
 
 // A spec with a bad flight section or gene count is rejected naming the field.
