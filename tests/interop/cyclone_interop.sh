@@ -98,7 +98,10 @@ bridge_run)
   "$COORD" "$tiny" --out "$tmp/run" --workers --domain $A >"$tmp/coord.log" 2>&1 &
   pids+=($!); coord=$!
   wait_for "tasks reader matched 1 writer" "$tmp/follow.log" 20
-  "$PEER" bridge --coordinator-domain $A --worker-domain $B --name $name 2>"$tmp/bridge.log" &
+  # The bridge relays no worker status, so the run does not start, until B's
+  # monitor reads its progress writer: a monitor matched late sees only the
+  # latest progress sample (seen under load: B's monitor began at generation 6).
+  "$PEER" bridge --coordinator-domain $A --worker-domain $B --name $name --progress-readers 1 2>"$tmp/bridge.log" &
   pids+=($!); bridge=$!
   # The bridge relays the real worker's status: the monitor on A sees a worker named after the bridge.
   wait_for "worker $name joined" "$tmp/monA.log" 20

@@ -8,13 +8,16 @@
  *       17 significant digits, so they read back exactly; NaN as null; the
  *       observations as their count and FNV-1a 64 digest), disposes and
  *       unregistrations as their key; until SIGTERM / SIGINT.
- *   cyclone_peer bridge  --coordinator-domain A --worker-domain B --name ID
+ *   cyclone_peer bridge  --coordinator-domain A --worker-domain B --name ID [--progress-readers N]
  *       a DDS bridge: on domain A it is worker ID (status, tasks, results), on
  *       domain B the coordinator of the real flock-workers there. Tasks for ID
  *       go to B addressed to the worker whose status it relays, results and
  *       status (and the status's dispose) come back renamed ID, and run
  *       progress is relayed from A to B. Every relayed sample is read and
  *       written by Cyclone. Until SIGTERM / SIGINT.
+ *       --progress-readers N: relay no worker status (so the coordinator on A
+ *       sees no worker and sends nothing) until the progress writer on B has
+ *       matched N readers, so monitors there see the run from its start.
  *   cyclone_peer publish --domain D --worker ID --run ID [--seconds S] [--bad-key]
  *       publishes one WorkerStatus and one RunProgress (distinct values in
  *       every field, printed as JSON lines on stdout) every 100 ms for S
@@ -427,7 +430,7 @@ static void write_renamed(dds_entity_t writer, void *sample, char **id_field, co
   if (rc < 0) die(what, rc);
 }
 
-static int bridge(int domain_a, int domain_b, const char *name) {
+static int bridge(int domain_a, int domain_b, const char *name, int progress_readers) {
   peer_t a, b;
   peer_init(&a, domain_a);
   peer_init(&b, domain_b);
@@ -448,6 +451,17 @@ static int bridge(int domain_a, int domain_b, const char *name) {
   uint64_t n_tasks = 0, n_results = 0, n_status = 0, n_progress = 0;
   fprintf(stderr, "cyclone_peer: bridging worker '%s' on domain %d to the workers of domain %d\n", name, domain_a,
           domain_b);
+  /* Progress is TRANSIENT_LOCAL depth 1: a reader on B matched late sees only the latest sample. */
+  while (!g_stop && progress_readers > 0) {
+    dds_publication_matched_status_t pm;
+    if (dds_get_publication_matched_status(b_progress, &pm) == DDS_RETCODE_OK &&
+        pm.current_count >= (uint32_t)progress_readers) {
+      fprintf(stderr, "cyclone_peer: progress writer on domain %d matched %" PRIu32 " reader(s); relaying\n", domain_b,
+              pm.current_count);
+      break;
+    }
+    dds_sleepfor(DDS_MSECS(20));
+  }
   while (!g_stop) {
     wait_a_little(ws);
     any_sample_t s;
@@ -614,7 +628,7 @@ static void usage(const char *fmt, ...) {
   vfprintf(stderr, fmt, ap);
   va_end(ap);
   fputs("\nusage: cyclone_peer follow --domain D --out FILE.jsonl\n"
-        "       cyclone_peer bridge --coordinator-domain A --worker-domain B --name ID\n"
+        "       cyclone_peer bridge --coordinator-domain A --worker-domain B --name ID [--progress-readers N]\n"
         "       cyclone_peer publish --domain D --worker ID --run ID [--seconds S] [--bad-key]\n",
         stderr);
   exit(2);
@@ -634,6 +648,7 @@ int main(int argc, char **argv) {
   const char *out = NULL, *name = NULL, *worker = NULL, *run = NULL;
   double seconds = 3.0;
   bool bad_key = false;
+  int progress_readers = 0;
   for (int i = 2; i < argc; i++) {
     const char *a = argv[i];
     if (strcmp(a, "--bad-key") == 0) {
@@ -649,6 +664,12 @@ int main(int argc, char **argv) {
     else if (strcmp(a, "--name") == 0) name = v;
     else if (strcmp(a, "--worker") == 0) worker = v;
     else if (strcmp(a, "--run") == 0) run = v;
+    else if (strcmp(a, "--progress-readers") == 0) {
+      char *end = NULL;
+      long n = strtol(v, &end, 10);
+      if (!*v || *end || n < 0 || n > 1000) usage("--progress-readers must be in [0, 1000], got '%s'", v);
+      progress_readers = (int)n;
+    }
     else if (strcmp(a, "--seconds") == 0) {
       char *end = NULL;
       seconds = strtod(v, &end);
@@ -664,7 +685,7 @@ int main(int argc, char **argv) {
   if (strcmp(cmd, "bridge") == 0) {
     if (domain_a < 0 || domain_b < 0 || !name) usage("bridge needs --coordinator-domain, --worker-domain and --name");
     if (domain_a == domain_b) usage("--coordinator-domain and --worker-domain must differ");
-    return bridge(domain_a, domain_b, name);
+    return bridge(domain_a, domain_b, name, progress_readers);
   }
   if (strcmp(cmd, "publish") == 0) {
     if (domain < 0 || !worker || !run) usage("publish needs --domain, --worker and --run");
