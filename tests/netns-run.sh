@@ -14,6 +14,16 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 if [ "${PRIVFLOCK_IN_NETNS:-}" = 1 ]; then exec "$@"; fi
 
+# The namespace's ephemeral ports (ip_local_port_range is per network
+# namespace) lie between the well-known RTPS ports of domain 74 and those of
+# domain 101: 7400 + 250 d + (0..249). Linux's default range, 32768-60999,
+# holds the ports of domains 102-213, where most tests run, so a socket that
+# one process bound to port 0 could take another test's well-known port and
+# receive its traffic: a Cyclone follower on domain 180 read a progress sample
+# of coordinator_dds's run on domain 201 while both ran under ctest -j2. The
+# default domain 73 and the domains below it stay clear as well.
+export PRIVFLOCK_EPHEMERAL_PORTS="25900 32600"
+
 # Where a mount namespace can be made too, the command also gets a private,
 # empty /dev/shm: Fast DDS's shared-memory transport names its segments by
 # domain and port, and `unshare -n` alone does not separate them, so two suites
@@ -24,6 +34,7 @@ if unshare -n -m --propagation private sh -c 'mount -t tmpfs -o mode=1777 tmpfs 
   exec unshare -n -m --propagation private bash -c '
     set -e
     mount -t tmpfs -o mode=1777 tmpfs /dev/shm
+    echo "$PRIVFLOCK_EPHEMERAL_PORTS" > /proc/sys/net/ipv4/ip_local_port_range
     ip link set lo up
     ip link set lo multicast on
     ip route add 224.0.0.0/4 dev lo
@@ -34,6 +45,7 @@ if unshare -n true 2>/dev/null; then
   export PRIVFLOCK_IN_NETNS=1
   exec unshare -n bash -c '
     set -e
+    echo "$PRIVFLOCK_EPHEMERAL_PORTS" > /proc/sys/net/ipv4/ip_local_port_range
     ip link set lo up
     ip link set lo multicast on
     ip route add 224.0.0.0/4 dev lo
