@@ -128,7 +128,9 @@ as_monitor=$!; pids+=($as_monitor)
 forger=$!; pids+=($forger)
 sleep 3
 # A secure monitor sees the two workers and nothing forged; a plain one sees nothing at all.
-"$mon" --once --json --domain "$d" --security "$n/monitor-1" --timeout 10 > "$w/monitor.json" 2> "$w/monitor.log" ||
+# --settle 3: each secure participant's handshake takes its own round trips, and
+# under load 1 s without news came before worker-2's (the monitor saw worker-1 only).
+"$mon" --once --json --domain "$d" --security "$n/monitor-1" --timeout 10 --settle 3 > "$w/monitor.json" 2> "$w/monitor.log" ||
   fail "secure flock-monitor --once"
 [ "$(jq -r '[.workers[].worker_id] | sort | join(" ")' "$w/monitor.json")" = "worker-1 worker-2" ] ||
   { cat "$w/monitor.json" >&2; fail "the secure monitor saw other workers than worker-1 worker-2"; }
@@ -249,7 +251,7 @@ start_worker worker-1 "$n/worker-1"
 wait_for "joined DDS domain" "$w/worker-1.log" 20
 wait_for "joined DDS domain" "$w/worker-2.log" 20
 sleep 2
-"$mon" --once --json --domain "$d" --security "$n/monitor-1" --timeout 10 > "$w/revoked.json" 2> "$w/revoked.log" ||
+"$mon" --once --json --domain "$d" --security "$n/monitor-1" --timeout 10 --settle 3 > "$w/revoked.json" 2> "$w/revoked.log" ||
   fail "flock-monitor after the revocation"
 [ "$(jq -r '[.workers[].worker_id] | join(" ")' "$w/revoked.json")" = "worker-1" ] ||
   { cat "$w/revoked.json" >&2; fail "after --revoke worker-2 the monitor saw more than worker-1"; }
