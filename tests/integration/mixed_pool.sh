@@ -65,14 +65,15 @@ cpid=$!
 pids+=($cpid)
 wait_for "worker 'odd' incompatible: digest $odd ≠ coordinator's $good" "$w/waiting.log" 20
 wait_for "waiting for workers .*'odd': incompatible \(digest $odd ≠ $good\)" "$w/waiting.log" 20
-"$mon" --once --json --domain "$d" --lease 2 --timeout 10 > "$w/snapshot.json"
+# --settle 3: under load 1 s without news can come before every worker and writer is in
+"$mon" --once --json --domain "$d" --lease 2 --timeout 10 --settle 3 > "$w/snapshot.json"
 check "$w/snapshot.json" "(.runs | length) == 1 and .runs[0].phase == \"starting\"
                           and .runs[0].calibration_digest == \"$good\" and .runs[0].incompatible_workers == [\"odd\"]"
 check "$w/snapshot.json" "[.workers[] | select(.worker_id == \"odd\")][0] | .calibration_digest == \"$odd\"
                           and (.incompatible_runs | length) == 1"
 check "$w/snapshot.json" "[.workers[] | select(.worker_id == \"good\")][0] | .calibration_digest == \"$good\"
                           and .incompatible_runs == []"
-"$mon" --once --ascii --domain "$d" --lease 2 --timeout 10 > "$w/dashboard.txt"
+"$mon" --once --ascii --domain "$d" --lease 2 --timeout 10 --settle 3 > "$w/dashboard.txt"
 grep -q "calibration digest $good" "$w/dashboard.txt" || { cat "$w/dashboard.txt"; fail "the dashboard shows no run digest"; }
 grep -q "! incompatible: odd (digest $odd != $good)" "$w/dashboard.txt" \
   || { cat "$w/dashboard.txt"; fail "the dashboard does not name the incompatible worker"; }
