@@ -21,10 +21,6 @@ endif()
 file(READ "${TYPE_OBJECT_FILE}" text)
 set(head "void register${STEM}Types()\n{\n")
 string(FIND "${text}" "${head}" at)
-string(FIND "${text}" "privflock_register_${STEM}_types_always" done)
-if(NOT done EQUAL -1)
-  return()  # patched already
-endif()
 if(at EQUAL -1)
   message(WARNING "${TYPE_OBJECT_FILE}: no 'void register${STEM}Types()' as fastddsgen 2.3.0 writes it; "
                   "type registration left as generated (every struct constructor registers every type again)")

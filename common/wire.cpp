@@ -56,30 +56,6 @@ FlightConfig decode_flight_section(const std::string& text) {
 }
 
 // Everything of a spec but its flight section, which `spec` already holds.
-FlightSpec decode_spec_rest(const idl::FlightSpec& w, FlightSpec spec);
-
-}  // namespace
-
-FlightSpec from_idl(const idl::FlightSpec& w) {
-  FlightSpec spec;
-  spec.flight = decode_flight_section(w.flight_json());
-  return decode_spec_rest(w, std::move(spec));
-}
-
-FlightSpec from_idl(const idl::FlightSpec& w, FlightSectionCache& cache) {
-  if (!cache.valid || cache.json != w.flight_json()) {
-    cache.valid = false;
-    cache.flight = decode_flight_section(w.flight_json());  // throws: the cache stays invalid
-    cache.json = w.flight_json();
-    cache.valid = true;
-  }
-  FlightSpec spec;
-  spec.flight = cache.flight;
-  return decode_spec_rest(w, std::move(spec));
-}
-
-namespace {
-
 FlightSpec decode_spec_rest(const idl::FlightSpec& w, FlightSpec spec) {
   check_observation_rate(w.observation_hz(), "spec.observation_hz");
   spec.observation_hz = w.observation_hz();
@@ -95,6 +71,24 @@ FlightSpec decode_spec_rest(const idl::FlightSpec& w, FlightSpec spec) {
 }
 
 }  // namespace
+
+FlightSpec from_idl(const idl::FlightSpec& w) {
+  FlightSpec spec;
+  spec.flight = decode_flight_section(w.flight_json());
+  return decode_spec_rest(w, std::move(spec));
+}
+
+FlightSpec from_idl(const idl::FlightSpec& w, FlightSectionCache& cache) {
+  // No valid section is empty, so an empty cache never matches.
+  if (cache.json.empty() || cache.json != w.flight_json()) {
+    cache.json.clear();
+    cache.flight = decode_flight_section(w.flight_json());  // throws: the cache stays empty
+    cache.json = w.flight_json();
+  }
+  FlightSpec spec;
+  spec.flight = cache.flight;
+  return decode_spec_rest(w, std::move(spec));
+}
 
 idl::FlightResult to_idl(const FlightResult& r) {
   FlightResult copy = r;

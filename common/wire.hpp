@@ -23,9 +23,8 @@ FlightSpec from_idl(const idl::FlightSpec& wire);
 // cached one is not decoded again (decoding is a pure function of the text).
 // Only a section that decoded without error is kept. One per thread.
 struct FlightSectionCache {
-  std::string json;
+  std::string json;     // the section `flight` decodes; empty: nothing cached
   FlightConfig flight;
-  bool valid = false;
 };
 // As from_idl(wire), reusing `cache` for the flight section.
 FlightSpec from_idl(const idl::FlightSpec& wire, FlightSectionCache& cache);

@@ -93,7 +93,7 @@ TEST(Wire, FlightSectionCacheDecodesAsWithout) {
     EXPECT_EQ(to_json(out.flight), to_json(from_idl(a).flight));
     EXPECT_EQ(out.flight.robot.drag_per_s, spec.flight.robot.drag_per_s);
     EXPECT_EQ(out.seed, 5u);
-    EXPECT_TRUE(cache.valid);
+    EXPECT_EQ(cache.json, a.flight_json());
   }
   idl::FlightSpec b = a;
   b.genes({1.0, 2.0});  // same section, bad genes: still refused
@@ -117,15 +117,15 @@ TEST(Wire, FlightSectionCacheDecodesAsWithout) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("spec.flight.robots"), std::string::npos) << e.what();
   }
-  EXPECT_FALSE(cache.valid);
+  EXPECT_EQ(cache.json, "");  // nothing kept from the bad section
   EXPECT_EQ(from_idl(a, cache).flight.robots, 12);
 }
 
-// Constructing a DDS sample registers the types once per process
-// (cmake/OnceTypeRegistration.cmake; the speed is bench_dds's business), and
-// they are registered: the factory knows them for content filters and type
-// information.
-TEST(Wire, TypesRegisteredOnceAndKnown) {
+// The generated type registration, patched to run once per process
+// (cmake/OnceTypeRegistration.cmake), still registers every type: the factory
+// knows them after samples are constructed (that it runs only once is not
+// observable here; bench_dds shows the cost).
+TEST(Wire, GeneratedTypesStayRegistered) {
   idl::FlightResult first;
   (void)first;
   auto* factory = eprosima::fastrtps::types::TypeObjectFactory::get_instance();
@@ -141,10 +141,11 @@ TEST(Wire, TypesRegisteredOnceAndKnown) {
 // The result codec's move overload gives the same sample as the copying one.
 TEST(Wire, FlightResultMoveEncodesAsCopy) {
   FlightResult r = sample_result();
+  r.error = "kept";  // the worker logs it after encoding
   const idl::FlightResult copied = to_idl(r);
   const idl::FlightResult moved = to_idl(std::move(r));
   EXPECT_EQ(copied, moved);
-  EXPECT_EQ(r.error, "");  // the rest stays readable
+  EXPECT_EQ(r.error, "kept");  // only the observations are taken
 }
 
 // A spec with a bad flight section or gene count is rejected naming the field.
