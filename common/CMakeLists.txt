@@ -39,3 +39,10 @@ target_include_directories(privflock_common PUBLIC "${PROJECT_SOURCE_DIR}")
 find_package(OpenSSL REQUIRED)
 target_link_libraries(privflock_common PUBLIC privflock_build_info privflock_idl fastrtps nlohmann_json::nlohmann_json spdlog::spdlog)
 target_link_libraries(privflock_common PRIVATE OpenSSL::Crypto)
+
+# privflock_gettid_cache: syscall(SYS_gettid) from a per-thread cache (why in
+# gettid_cache.cpp). Its object goes into every executable that links
+# privflock_common, so that the executable exports `syscall` to libfastrtps.
+add_library(privflock_gettid_cache OBJECT gettid_cache.cpp)
+target_link_libraries(privflock_gettid_cache PUBLIC ${CMAKE_DL_LIBS})
+target_link_libraries(privflock_common INTERFACE $<TARGET_OBJECTS:privflock_gettid_cache> ${CMAKE_DL_LIBS})
