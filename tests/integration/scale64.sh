@@ -98,5 +98,16 @@ ROS_DISCOVERY_SERVER="127.0.0.1:$ds_port" "$coord" "$exp" --out "$w/ds" --spawn-
   --worker-slots 1 --domain "$((domain + 1))" --profile "$dsc" > "$w/ds.log" 2>&1 \
   || fail "discovery-server run with $n spawned workers"
 check_run ds "$w/ds.log"
-kill -TERM "$ds_pid"; wait "$ds_pid" 2>/dev/null || true; ds_pid=""
+# Debian's fast-discovery-server 2.9.1 keeps Fast DDS's assertions, and one of
+# them aborts it about once in 30 runs while the 64 clients leave together
+# (deploy/README.md, section 3). A server lost before every worker was
+# matched fails the checks above; one lost after the run passed is reported here.
+if kill -TERM "$ds_pid" 2>/dev/null; then
+  wait "$ds_pid" 2>/dev/null || true
+else
+  st=0; wait "$ds_pid" 2>/dev/null || st=$?
+  echo "note: fast-discovery-server ended by itself (status $st) after the run passed:" \
+       "$(grep -m1 -o 'Assertion.*' "$w/ds-server.log" || tail -n 1 "$w/ds-server.log")"
+fi
+ds_pid=""
 echo "1 passed"
