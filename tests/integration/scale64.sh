@@ -99,9 +99,9 @@ ROS_DISCOVERY_SERVER="127.0.0.1:$ds_port" "$coord" "$exp" --out "$w/ds" --spawn-
   || fail "discovery-server run with $n spawned workers"
 check_run ds "$w/ds.log"
 # Debian's fast-discovery-server 2.9.1 keeps Fast DDS's assertions, and one of
-# them aborts it about once in 30 runs while the 64 clients leave together
-# (deploy/README.md, section 3). A server lost before every worker was
-# matched fails the checks above; one lost after the run passed is reported here.
+# them aborts it a few times in a hundred runs, as the 64 clients leave
+# (deploy/README.md, section 3). A server lost before every worker was matched
+# fails the checks above; one lost after the run passed is reported here.
 if kill -TERM "$ds_pid" 2>/dev/null; then
   wait "$ds_pid" 2>/dev/null || true
 else
