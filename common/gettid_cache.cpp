@@ -1,14 +1,14 @@
 // syscall(SYS_gettid) answered from a per-thread cache, in every privflock
 // program (common/CMakeLists.txt links this object into each executable that
-// uses privflock_common; docs/design.md "DDS", "System calls per flight").
+// uses privflock_common; docs/design.md "DDS").
 //
 // Why: Debian builds Fast DDS without NDEBUG, so its assertions run. Those of a
 // reliable reader's per-writer bookkeeping (WriterProxy) check that the caller
 // holds the reader's mutex by comparing the mutex's owner with
 // syscall(SYS_gettid): measured with `perf stat`, 55 of a worker's 71 system
-// calls per 20-s flight, and 14 of the coordinator's ~31. In the development VM
-// a system call costs 1.2-1.9 us (a getppid loop), so they were most of the
-// worker's receive thread's 0.12 ms per flight.
+// calls per 20-s flight, and about 14 of the coordinator's 31. In the
+// development VM a system call costs 1.2-1.9 us (a getppid loop), so they were
+// most of the worker's receive thread's 0.12 ms per flight.
 //
 // How: this file defines `syscall`. The linker exports it from the executable
 // because the shared libraries linked with it (libfastrtps) reference it, and
