@@ -46,3 +46,6 @@ target_link_libraries(privflock_common PRIVATE OpenSSL::Crypto)
 add_library(privflock_gettid_cache OBJECT gettid_cache.cpp)
 target_link_libraries(privflock_gettid_cache PUBLIC ${CMAKE_DL_LIBS})
 target_link_libraries(privflock_common INTERFACE $<TARGET_OBJECTS:privflock_gettid_cache> ${CMAKE_DL_LIBS})
+# Reached through an INTERFACE link, the object is not built before its
+# consumers link by itself (a changed gettid_cache.cpp was linked stale).
+add_dependencies(privflock_common privflock_gettid_cache)

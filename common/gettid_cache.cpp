@@ -14,10 +14,10 @@
 // because the shared libraries linked with it (libfastrtps) reference it, and
 // the dynamic linker binds their references to the executable's definition
 // first. SYS_gettid is answered from a thread_local after the thread's first
-// call (a thread's id never changes; a forked child clears the cache in a
-// pthread_atfork handler); every other call is forwarded with its six argument
-// words to the C library's `syscall`, so its result and errno are the
-// library's. glibc itself never calls the public `syscall` (posix_spawn's child
+// call (a thread's id never changes; a child made by fork(), or by a raw
+// fork-like clone through here, clears it); every other call is forwarded
+// with its six argument words to the C library's `syscall`, so its result and
+// errno are the library's. glibc itself never calls the public `syscall` (posix_spawn's child
 // included), so nothing runs through here between a vfork and its exec.
 #include <dlfcn.h>
 #include <pthread.h>
@@ -65,5 +65,14 @@ extern "C" long syscall(long number, ...) noexcept {
   long a[6];
   for (long& word : a) word = va_arg(args, long);
   va_end(args);
-  return libc_syscall()(number, a[0], a[1], a[2], a[3], a[4], a[5]);
+  const long result = libc_syscall()(number, a[0], a[1], a[2], a[3], a[4], a[5]);
+  // A child made through here (a raw fork-like clone runs no atfork handler)
+  // has an id of its own.
+  if (result == 0 && (number == SYS_clone
+#ifdef SYS_fork
+                      || number == SYS_fork
+#endif
+                      ))
+    t_tid = 0;
+  return result;
 }

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <thread>
 #include <vector>
 
@@ -50,6 +51,23 @@ TEST(GettidCache, ForkedChildGetsItsOwnId) {
   ASSERT_EQ(waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << "the child was answered its parent's thread id";
+  EXPECT_EQ(syscall(SYS_gettid), kernel_tid());
+}
+
+// The same through a raw clone, which runs no atfork handler: flags SIGCHLD
+// and no new stack make it a fork.
+TEST(GettidCache, RawCloneChildGetsItsOwnId) {
+  const long parent = syscall(SYS_gettid);
+  const long child = syscall(SYS_clone, static_cast<long>(SIGCHLD), 0L, 0L, 0L, 0L);
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const long tid = syscall(SYS_gettid);
+    _exit(tid == static_cast<long>(getpid()) && tid != parent ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(static_cast<pid_t>(child), &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the cloned child was answered its parent's thread id";
   EXPECT_EQ(syscall(SYS_gettid), kernel_tid());
 }
 
