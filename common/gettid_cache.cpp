@@ -17,8 +17,9 @@
 // call (a thread's id never changes; a child made by fork(), or by a raw
 // fork-like clone through here, clears it); every other call is forwarded
 // with its six argument words to the C library's `syscall`, so its result and
-// errno are the library's. glibc itself never calls the public `syscall` (posix_spawn's child
-// included), so nothing runs through here between a vfork and its exec.
+// errno are the library's. glibc itself never calls the public `syscall`
+// (posix_spawn's child included), so nothing runs through here between a
+// vfork and its exec.
 #include <dlfcn.h>
 #include <pthread.h>
 #include <sys/syscall.h>
