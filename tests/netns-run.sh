@@ -15,8 +15,8 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ "${PRIVFLOCK_IN_NETNS:-}" = 1 ]; then exec "$@"; fi
 
 # The namespace's ephemeral ports (ip_local_port_range is per network
-# namespace) lie between the well-known RTPS ports of domain 74 and those of
-# domain 101: 7400 + 250 d + (0..249). Linux's default range, 32768-60999,
+# namespace) are the well-known RTPS ports of domains 74-100, which no test
+# uses: 7400 + 250 d + (0..249). Linux's default range, 32768-60999,
 # holds the ports of domains 102-213, where most tests run, so a socket that
 # one process bound to port 0 could take another test's well-known port and
 # receive its traffic: a Cyclone follower on domain 180 read a progress sample

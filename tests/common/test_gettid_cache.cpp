@@ -38,27 +38,13 @@ TEST(GettidCache, EachThreadGetsItsOwnId) {
   }
 }
 
-TEST(GettidCache, ForkedChildGetsItsOwnId) {
-  const long parent = syscall(SYS_gettid);  // cached in the parent before the fork
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    // A child's only thread has the process's id.
-    const long tid = syscall(SYS_gettid);
-    _exit(tid == static_cast<long>(getpid()) && tid != parent ? 0 : 1);
-  }
-  int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "the child was answered its parent's thread id";
-  EXPECT_EQ(syscall(SYS_gettid), kernel_tid());
-}
-
-// The same through a raw clone, which runs no atfork handler: flags SIGCHLD
-// and no new stack make it a fork.
-TEST(GettidCache, RawCloneChildGetsItsOwnId) {
+// Primes the parent's cache, makes a child with `make_child` (fork's
+// convention: 0 in the child) and checks that the child, whose only thread has
+// the process's id, is not answered its parent's.
+template <class MakeChild>
+void expect_child_gets_its_own_id(MakeChild make_child) {
   const long parent = syscall(SYS_gettid);
-  const long child = syscall(SYS_clone, static_cast<long>(SIGCHLD), 0L, 0L, 0L, 0L);
+  const long child = make_child();
   ASSERT_GE(child, 0);
   if (child == 0) {
     const long tid = syscall(SYS_gettid);
@@ -67,8 +53,17 @@ TEST(GettidCache, RawCloneChildGetsItsOwnId) {
   int status = 0;
   ASSERT_EQ(waitpid(static_cast<pid_t>(child), &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "the cloned child was answered its parent's thread id";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the child was answered its parent's thread id";
   EXPECT_EQ(syscall(SYS_gettid), kernel_tid());
+}
+
+TEST(GettidCache, ForkedChildGetsItsOwnId) {
+  expect_child_gets_its_own_id([] { return static_cast<long>(fork()); });
+}
+
+// A raw clone runs no atfork handler; flags SIGCHLD and no new stack make it a fork.
+TEST(GettidCache, RawCloneChildGetsItsOwnId) {
+  expect_child_gets_its_own_id([] { return syscall(SYS_clone, static_cast<long>(SIGCHLD), 0L, 0L, 0L, 0L); });
 }
 
 TEST(GettidCache, OtherCallsAreForwardedWithResultAndErrno) {
