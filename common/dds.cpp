@@ -124,6 +124,10 @@ void common_qos(Qos& q, TopicKind kind, int stream_depth) {
   } else {
     q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     q.history().depth = stream_depth;
+    // A stream sample carries a variable number of tasks or results: the
+    // generator sizes FlightResults at 100 results (203 KB) and the default
+    // policy allocates that for every sample kept; payloads of their own size instead.
+    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   }
   q.resource_limits().allocated_samples = 16;
 }
@@ -322,6 +326,12 @@ fdds::Topic& Participant::topic(const std::string& name, fdds::TypeSupport type)
   // registered above (content filters need them) and announced (PID_TYPE_OBJECT,
   // which Cyclone skips).
   type->auto_fill_type_information(false);
+  // Nor PID_TYPE_OBJECT for the two stream types (sequences of structs): 2.9.1's
+  // fast-discovery-server, which has none of our types, crashed (SIGSEGV) on
+  // the announcement of an endpoint carrying one, and so did a flock-monitor
+  // on a Discovery Server (it receives every endpoint's announcement). The
+  // TypeObjects stay registered in this process (the SQL filter works).
+  if (name == kTasksTopic || name == kResultsTopic) type->auto_fill_type_object(false);
   if (!ok(type.register_type(participant_)) &&
       !participant_->find_type(type.get_type_name()).get())
     throw std::runtime_error("cannot register DDS type " + type.get_type_name());
@@ -349,10 +359,10 @@ fdds::ContentFilteredTopic& Participant::worker_tasks_topic(const std::string& w
 }
 
 fdds::Topic& Participant::tasks_topic() {
-  return topic(kTasksTopic, fdds::TypeSupport(new idl::FlightTaskPubSubType()));
+  return topic(kTasksTopic, fdds::TypeSupport(new idl::FlightTasksPubSubType()));
 }
 fdds::Topic& Participant::results_topic() {
-  return topic(kResultsTopic, fdds::TypeSupport(new idl::FlightResultPubSubType()));
+  return topic(kResultsTopic, fdds::TypeSupport(new idl::FlightResultsPubSubType()));
 }
 fdds::Topic& Participant::workers_topic() {
   return topic(kWorkersTopic, fdds::TypeSupport(new idl::WorkerStatusPubSubType()));

@@ -50,8 +50,8 @@ namespace privflock::dds {
 
 namespace fdds = eprosima::fastdds::dds;
 
-inline constexpr const char* kTasksTopic = "privflock/tasks";        // idl::FlightTask
-inline constexpr const char* kResultsTopic = "privflock/results";    // idl::FlightResult
+inline constexpr const char* kTasksTopic = "privflock/tasks";        // idl::FlightTasks
+inline constexpr const char* kResultsTopic = "privflock/results";    // idl::FlightResults
 inline constexpr const char* kWorkersTopic = "privflock/workers";    // idl::WorkerStatus
 inline constexpr const char* kProgressTopic = "privflock/progress";  // idl::RunProgress
 

@@ -14,16 +14,12 @@ using eprosima::fastrtps::types::ReturnCode_t;
 bool WorkerIdFilter::evaluate(const SerializedPayload& payload, const FilterSampleInfo&, const GUID_t&) const {
   if (payload.data == nullptr || payload.length < 4) return false;
   try {
-    // FlightTask begins: string run_id, unsigned long long task_id, string worker_id.
+    // FlightTasks begins with string worker_id: its length, then its bytes and a NUL.
     eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload.data), payload.length);
     eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
     cdr.read_encapsulation();
-    std::uint32_t run_id_length = 0;  // skipped, not copied: this runs per task per worker
-    cdr >> run_id_length;
-    if (!cdr.jump(run_id_length)) return false;
-    std::uint64_t task_id = 0;
     std::string worker_id;
-    cdr >> task_id >> worker_id;
+    cdr >> worker_id;
     return worker_id == worker_id_;
   } catch (const eprosima::fastcdr::exception::Exception&) {
     return false;
@@ -37,7 +33,7 @@ ReturnCode_t WorkerIdFilterFactory::create_content_filter(const char* filter_cla
                                                           eprosima::fastdds::dds::IContentFilter*& filter_instance) {
   if (filter_class_name == nullptr || std::strcmp(filter_class_name, kWorkerIdFilterClass) != 0)
     return ReturnCode_t::RETCODE_UNSUPPORTED;
-  if (type_name == nullptr || std::strcmp(type_name, "privflock::idl::FlightTask") != 0)
+  if (type_name == nullptr || std::strcmp(type_name, "privflock::idl::FlightTasks") != 0)
     return ReturnCode_t::RETCODE_BAD_PARAMETER;
   // A null expression means "new parameters for an existing filter".
   if (filter_expression != nullptr && std::strcmp(filter_expression, kWorkerIdFilterExpression) != 0)

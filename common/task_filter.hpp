@@ -5,8 +5,8 @@
 // turns every sample into DynamicData and throws and catches exceptions while
 // doing so, once per task per filtering reader, inside the coordinator's
 // write() (the filtering is writer-side). That cost grows with the number of
-// workers. This filter reads the two fields in front of worker_id straight
-// from the serialized task instead.
+// workers. This filter reads worker_id, the first field of a FlightTasks
+// sample, straight from the serialized bytes instead.
 //
 // Every dds::Participant registers it (class kWorkerIdFilterClass), so both
 // ends of the tasks topic know it and the writer can filter.
@@ -22,11 +22,11 @@ namespace privflock::dds {
 inline constexpr const char* kWorkerIdFilterClass = "PRIVFLOCK_WORKER_ID";
 inline constexpr const char* kWorkerIdFilterExpression = "worker_id = %0";
 
-// Passes the idl::FlightTask samples whose worker_id equals one id.
+// Passes the idl::FlightTasks samples whose worker_id equals one id.
 class WorkerIdFilter final : public eprosima::fastdds::dds::IContentFilter {
  public:
   explicit WorkerIdFilter(std::string worker_id) : worker_id_(std::move(worker_id)) {}
-  // False for another worker's task and for a payload that is not a FlightTask.
+  // False for another worker's tasks and for a payload that is not a FlightTasks.
   bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& info,
                 const GUID_t& reader) const override;
   const std::string& worker_id() const { return worker_id_; }
@@ -36,7 +36,7 @@ class WorkerIdFilter final : public eprosima::fastdds::dds::IContentFilter {
 };
 
 // Makes WorkerIdFilters: expression kWorkerIdFilterExpression, one parameter
-// (the worker id, optionally in single quotes), type privflock::idl::FlightTask.
+// (the worker id, optionally in single quotes), type privflock::idl::FlightTasks.
 class WorkerIdFilterFactory final : public eprosima::fastdds::dds::IContentFilterFactory {
  public:
   ReturnCode_t create_content_filter(const char* filter_class_name, const char* type_name,

@@ -6,12 +6,22 @@
 // threads and publishes one result per task attempt on "privflock/results".
 // It serves every run on the domain.
 //
-// Queue-ahead (--prefetch K, default 1): it accepts up to slots + K tasks and
-// advertises that (WorkerStatus.prefetch / accepting), so a finished flight is
-// followed by the next one at once instead of after a result -> status ->
-// dispatch round trip. Queued tasks start in FIFO order, alternating between
-// runs when several runs have tasks queued here. A task beyond slots + K, or
-// one that arrives while stopping, is handed back (RESULT_HANDED_BACK).
+// Queue-ahead (--prefetch K or auto, the default): it accepts up to slots + K
+// tasks and advertises that (WorkerStatus.prefetch / accepting), so a finished
+// flight is followed by the next one at once instead of after a result ->
+// status -> dispatch round trip. `auto` starts at 1 and sizes K so that the
+// queue holds about kQueueAheadS of flights at the pace this worker measures
+// (at most 16 per slot): deep for short flights, 1 for long ones. Queued tasks
+// start in FIFO order, alternating between runs when several runs have tasks
+// queued here. A task beyond slots + K, or one that arrives while stopping, is
+// handed back (RESULT_HANDED_BACK).
+//
+// Samples carry several tasks and results (idl/flight.idl FlightTasks,
+// FlightResults): Fast DDS costs ~0.1 ms of CPU per sample on each side. The
+// result of a short flight (under kHoldBelowS of wall time) is held back while
+// the next queued flight starts at once, and goes out with later ones: when
+// the last queued flight starts, when half the worker's places are held, after
+// kMaxHoldS, or when the worker stops. Hand-backs go out at once.
 // SIGINT/SIGTERM: stop taking work, hand back queued tasks, finish running
 // flights, exit 0; a second signal hands back the running ones too and exits at once.
 //
@@ -22,8 +32,10 @@
 // so that a test can show a mismatching worker refused.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <cstdlib>
@@ -64,9 +76,11 @@ using Clock = std::chrono::steady_clock;
 std::atomic<int> g_signals{0};
 extern "C" void on_signal(int) { g_signals.fetch_add(1); }
 
+constexpr int kAutoPrefetch = -1;
+
 struct WorkerOptions {
   int slots = 0;                // flights at once (threads); 0 = one per core
-  int prefetch = 1;             // tasks accepted beyond `slots`, queued to start the instant a slot frees
+  int prefetch = kAutoPrefetch; // tasks accepted beyond `slots`, queued to start the instant a slot frees
   std::string name;             // worker id; "" = host:pid
   std::optional<int> domain;    // DDS domain; unset = FLOCK_DOMAIN or 73
   std::string profile;          // Fast DDS XML profiles file
@@ -99,6 +113,26 @@ std::string host_name() {
 
 using TaskKey = std::tuple<std::string, std::uint64_t, std::uint32_t>;  // run, task, attempt
 
+// --prefetch auto: the queue holds about this much flying time per slot, at most
+// kMaxAutoPrefetchPerSlot tasks per slot.
+constexpr double kQueueAheadS = 0.02;
+constexpr int kMaxAutoPrefetchPerSlot = 16;
+// Results of flights shorter than this (wall time) may be held back and sent
+// with later ones, for at most kMaxHoldS; at most kMaxResultsPerSample, and
+// kMaxSampleObservationBytes of observations, to a sample.
+constexpr double kHoldBelowS = 0.01;
+constexpr double kMaxHoldS = 0.05;
+constexpr std::size_t kMaxResultsPerSample = 32;
+constexpr std::size_t kMaxSampleObservationBytes = 512 * 1024;
+
+// --prefetch auto: tasks to queue per `slots` slots for flights of `flight_s`
+// seconds of wall time (1 before any flight was measured).
+int auto_prefetch(int slots, double flight_s) {
+  if (!(flight_s > 0)) return 1;
+  const double want = std::ceil(kQueueAheadS * slots / flight_s);
+  return static_cast<int>(std::clamp(want, 1.0, static_cast<double>(kMaxAutoPrefetchPerSlot * slots)));
+}
+
 // A worker's participant: on the built-in loopback transports it announces
 // itself only to the first local participant ids (where coordinators and
 // monitors sit; they reach every worker) and sizes its SHM segment from its slots.
@@ -115,11 +149,12 @@ class Worker : public fdds::DataReaderListener {
       : host_(host_name()),
         id_(o.name.empty() ? host_ + ":" + std::to_string(getpid()) : o.name),
         slots_(o.slots > 0 ? o.slots : std::max(1u, std::thread::hardware_concurrency())),
-        prefetch_(std::max(0, o.prefetch)),
+        auto_prefetch_(o.prefetch == kAutoPrefetch),
         lease_s_(o.lease_s),
         digest_(advertised_digest()),
         domain_(dds::resolve_domain(o.domain, ClusterConfig{}.domain)),
         participant_(participant_settings(o, domain_, id_, slots_)) {
+    prefetch_ = accept_prefetch_ = auto_prefetch_ ? 1 : std::max(0, o.prefetch);
     auto& pub = participant_.publisher();
     auto& sub = participant_.subscriber();
     status_writer_ = pub.create_datawriter(&participant_.workers_topic(), dds::writer_qos(dds::TopicKind::workers, pub));
@@ -134,7 +169,7 @@ class Worker : public fdds::DataReaderListener {
     started_ = Clock::now();
     spdlog::info("flock-worker '{}' joined DDS domain {} with {} slot{}, prefetch {}{}, calibration digest {} "
                  "(reference flight {:.1f} ms)",
-                 id_, domain_, slots_, slots_ == 1 ? "" : "s", prefetch_,
+                 id_, domain_, slots_, slots_ == 1 ? "" : "s", auto_prefetch_ ? "auto" : std::to_string(prefetch_),
                  o.profile.empty() ? "" : " (profile " + o.profile + ")", digest_hex(digest_),
                  calibration().wall_s * 1e3);
     publish_status();
@@ -160,7 +195,10 @@ class Worker : public fdds::DataReaderListener {
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(lease_s_ / 3.0));
     auto next_status = Clock::now() + period;
     while (g_signals.load() == 0) {
-      std::this_thread::sleep_for(std::min<Clock::duration>(std::chrono::milliseconds(100), period));
+      // Every 20 ms while results are held back (so none waits much past kMaxHoldS), else every 100 ms.
+      const auto nap = std::chrono::milliseconds(holding_.load() ? 20 : 100);
+      std::this_thread::sleep_for(std::min<Clock::duration>(nap, period));
+      if (holding_.load()) flush_results_older_than(kMaxHoldS);
       if (Clock::now() >= next_status) {
         publish_status();
         next_status = Clock::now() + period;
@@ -170,15 +208,19 @@ class Worker : public fdds::DataReaderListener {
     return 0;
   }
 
-  // Fast DDS listener thread: tasks addressed to this worker.
+  // Fast DDS listener thread: tasks addressed to this worker, in their order;
+  // the hand-backs among them go out together.
   void on_data_available(fdds::DataReader* reader) override {
-    idl::FlightTask task;
+    idl::FlightTasks sample;
     fdds::SampleInfo info;
-    while (dds::ok(reader->take_next_sample(&task, &info))) {
+    std::vector<idl::FlightResult> handed_back;
+    while (dds::ok(reader->take_next_sample(&sample, &info))) {
       if (!info.valid_data) continue;  // an unregistration
-      if (task.worker_id() != id_) continue;
-      on_task(std::move(task));
+      if (sample.worker_id() != id_) continue;
+      for (idl::FlightTask& task : sample.tasks())
+        if (task.worker_id() == id_) on_task(std::move(task), handed_back);
     }
+    write_results(std::move(handed_back));
   }
 
  private:
@@ -186,7 +228,8 @@ class Worker : public fdds::DataReaderListener {
     idl::FlightTask task;
   };
 
-  void on_task(idl::FlightTask&& task) {
+  // Queues `task`, or adds its hand-back to `handed_back`.
+  void on_task(idl::FlightTask&& task, std::vector<idl::FlightResult>& handed_back) {
     const TaskKey key = key_of(task);
     std::string refuse;
     {
@@ -194,7 +237,7 @@ class Worker : public fdds::DataReaderListener {
       if (held_.count(key)) return;  // a repeat of a task this worker holds
       if (draining_)
         refuse = "worker " + id_ + " is stopping";
-      else if (static_cast<int>(queue_.size() + running_tasks_.size()) >= slots_ + prefetch_)
+      else if (static_cast<int>(queue_.size() + running_tasks_.size()) >= slots_ + accept_prefetch_)
         refuse = "worker " + id_ + " has no free slot or queue place";
       else {
         held_.insert(key);
@@ -203,7 +246,7 @@ class Worker : public fdds::DataReaderListener {
     }
     if (!refuse.empty()) {
       spdlog::info("handing back task {}/{} attempt {}: {}", task.run_id(), task.task_id(), task.attempt(), refuse);
-      hand_back(task, refuse);
+      handed_back.push_back(hand_back_result(task, refuse));
       return;
     }
     // No status here: the coordinator counts what it sent, and the result (or
@@ -248,22 +291,26 @@ class Worker : public fdds::DataReaderListener {
     }
   }
 
-  // Simulates `job`, then publishes its result and a status. When a queued job
-  // can start at once (checked under the lock that ends this one), it is
-  // marked running there and returned in `job` (true); false when the pool
-  // thread must wait for work.
+  // Simulates `job`, then publishes its result (or holds it back, see the
+  // file comment) and a status. When a queued job can start at once (checked
+  // under the lock that ends this one), it is marked running there and
+  // returned in `job` (true); false when the pool thread must wait for work.
   bool run_job(Job& job) {
     const idl::FlightTask t = std::move(job.task);
     spdlog::info("task {}/{} attempt {} (generation {}, index {}) started", t.run_id(), t.task_id(), t.attempt(),
                  t.generation(), t.index());
     const auto t0 = Clock::now();
     FlightResult result = simulate(t);
-    const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const auto t1 = Clock::now();
+    const double wall_s = std::chrono::duration<double>(t1 - t0).count();
     result.wall_time_s = wall_s;
     const bool ok = result.status == FlightStatus::ok;
+    idl::FlightResult wire = result_sample(t, std::move(result), ok ? idl::RESULT_OK : idl::RESULT_ERROR);
+    const std::string error = wire.error();  // for the log; `wire` goes to the outbox
     bool publish = true;
     bool next = false;
     bool draining = false;
+    std::vector<idl::FlightResult> out;
     {
       std::lock_guard lock(mutex_);
       const TaskKey key = key_of(t);
@@ -271,20 +318,31 @@ class Worker : public fdds::DataReaderListener {
       held_.erase(key);
       if (handed_back_running_.erase(key)) publish = false;  // already handed back on a 2nd signal
       (ok ? flights_done_ : flights_failed_)++;
+      flight_s_ = flight_s_ > 0 ? 0.8 * flight_s_ + 0.2 * wall_s : wall_s;
       if (!quit_ && !draining_ && !queue_.empty()) {
         job = start_next_locked();  // running from now on: a drain no longer hands it back
         next = true;
       }
       draining = draining_ || quit_;
+      if (publish) {
+        if (outbox_.empty()) outbox_since_ = t1;
+        outbox_.push_back(std::move(wire));
+      }
+      // Held back only while a flight follows at once and more wait behind it (so
+      // that the coordinator can refill the queue while the last one flies), and
+      // within the limits above.
+      const bool hold = next && !queue_.empty() && !draining && wall_s < kHoldBelowS &&
+                        static_cast<int>(outbox_.size()) < std::max(1, (slots_ + accept_prefetch_) / 2) &&
+                        std::chrono::duration<double>(t1 - outbox_since_).count() < kMaxHoldS;
+      if (!hold) out.swap(outbox_);
+      holding_.store(!outbox_.empty());
     }
-    if (publish) {
-      write_result(t, std::move(result), ok ? idl::RESULT_OK : idl::RESULT_ERROR);
-      if (ok)
-        spdlog::info("task {}/{} attempt {} ok in {:.3f} s", t.run_id(), t.task_id(), t.attempt(), wall_s);
-      else
-        spdlog::warn("task {}/{} attempt {} failed in {:.3f} s: {}", t.run_id(), t.task_id(), t.attempt(), wall_s,
-                     result.error);
-    }
+    write_results(std::move(out));
+    if (publish && ok)
+      spdlog::info("task {}/{} attempt {} ok in {:.3f} s", t.run_id(), t.task_id(), t.attempt(), wall_s);
+    else if (publish)
+      spdlog::warn("task {}/{} attempt {} failed in {:.3f} s: {}", t.run_id(), t.task_id(), t.attempt(), wall_s,
+                   error);
     if (draining) cv_.notify_all();  // drain() waits for the running flights to end
     // A status only when a slot is free now (any coordinator may fill it) or
     // while stopping. When the next queued flight started at once, the slots
@@ -317,15 +375,15 @@ class Worker : public fdds::DataReaderListener {
 
   static TaskKey key_of(const idl::FlightTask& t) { return {t.run_id(), t.task_id(), t.attempt()}; }
 
-  void hand_back(const idl::FlightTask& t, const std::string& why) {
+  idl::FlightResult hand_back_result(const idl::FlightTask& t, const std::string& why) {
     FlightResult r;
     r.status = FlightStatus::error;
     r.error = why;
-    write_result(t, std::move(r), idl::RESULT_HANDED_BACK);
+    return result_sample(t, std::move(r), idl::RESULT_HANDED_BACK);
   }
 
-  // Takes the observations out of `r` (the rest of it stays readable).
-  void write_result(const idl::FlightTask& t, FlightResult&& r, idl::ResultStatus status) {
+  // The wire form of the result `r` of task `t`; takes the observations out of `r`.
+  idl::FlightResult result_sample(const idl::FlightTask& t, FlightResult&& r, idl::ResultStatus status) const {
     idl::FlightResult w;
     try {
       w = to_idl(std::move(r));
@@ -339,10 +397,44 @@ class Worker : public fdds::DataReaderListener {
     w.attempt(t.attempt());
     w.worker_id(id_);
     w.status(status);
-    if (!results_writer_->write(&w)) {
-      spdlog::error("cannot publish the result of task {}/{} attempt {}", t.run_id(), t.task_id(), t.attempt());
-      return;
+    return w;
+  }
+
+  // Publishes `results` in order, at most kMaxResultsPerSample and (beyond the
+  // first) kMaxSampleObservationBytes of observations to a sample.
+  void write_results(std::vector<idl::FlightResult>&& results) {
+    idl::FlightResults sample;
+    sample.worker_id(id_);
+    std::size_t bytes = 0;
+    const auto send = [&] {
+      if (sample.results().empty()) return;
+      if (!results_writer_->write(&sample))
+        for (const auto& r : sample.results())
+          spdlog::error("cannot publish the result of task {}/{} attempt {}", r.run_id(), r.task_id(), r.attempt());
+      sample.results().clear();
+      bytes = 0;
+    };
+    for (auto& r : results) {
+      const std::size_t b = r.observations().size() * sizeof(float);
+      const bool full = sample.results().size() >= kMaxResultsPerSample ||
+                        (!sample.results().empty() && bytes + b > kMaxSampleObservationBytes);
+      if (full) send();
+      bytes += b;
+      sample.results().push_back(std::move(r));
     }
+    send();
+  }
+
+  // Publishes the held-back results if the oldest was held longer than `age_s` (0: any).
+  void flush_results_older_than(double age_s) {
+    std::vector<idl::FlightResult> out;
+    {
+      std::lock_guard lock(mutex_);
+      if (outbox_.empty() || std::chrono::duration<double>(Clock::now() - outbox_since_).count() < age_s) return;
+      out.swap(outbox_);
+      holding_.store(false);
+    }
+    write_results(std::move(out));
   }
 
   void publish_status(std::optional<idl::WorkerState> forced = std::nullopt) {
@@ -354,6 +446,17 @@ class Worker : public fdds::DataReaderListener {
     {
       std::lock_guard lock(mutex_);
       const int busy = static_cast<int>(running_tasks_.size() + queue_.size());
+      if (auto_prefetch_) {
+        // A new depth when the measured pace asks for a quarter more or less. A
+        // smaller one is advertised only once it holds no more than that (a
+        // status never shows busy > slots + prefetch), and binds a status later:
+        // tasks sent on the last status's figure may still be on their way.
+        const int target = auto_prefetch(slots_, flight_s_);
+        const int previous = prefetch_;
+        if (std::abs(target - prefetch_) > prefetch_ / 4 && (target > prefetch_ || busy <= slots_ + target))
+          prefetch_ = target;
+        accept_prefetch_ = std::max(previous, prefetch_);
+      }
       s.busy(static_cast<std::uint32_t>(busy));
       s.free_slots(draining_ ? 0u : static_cast<std::uint32_t>(std::max(0, slots_ - busy)));
       s.prefetch(static_cast<std::uint32_t>(prefetch_));
@@ -385,8 +488,11 @@ class Worker : public fdds::DataReaderListener {
       for (auto& j : queued) held_.erase(key_of(j.task));
     }
     spdlog::info("stopping: handing back {} queued task(s), finishing {} running", queued.size(), running_count());
+    flush_results_older_than(0);
     publish_status();
-    for (auto& j : queued) hand_back(j.task, "worker " + id_ + " is stopping");
+    std::vector<idl::FlightResult> handed_back;
+    for (auto& j : queued) handed_back.push_back(hand_back_result(j.task, "worker " + id_ + " is stopping"));
+    write_results(std::move(handed_back));
     for (;;) {
       std::unique_lock lock(mutex_);
       if (running_tasks_.empty()) break;
@@ -395,13 +501,16 @@ class Worker : public fdds::DataReaderListener {
         for (auto& k : running) handed_back_running_.insert(k);
         lock.unlock();
         spdlog::warn("second signal: handing back {} running task(s)", running.size());
+        flush_results_older_than(0);
+        std::vector<idl::FlightResult> handed_back;
         for (auto& [run, task, attempt] : running) {
           idl::FlightTask t;
           t.run_id(run);
           t.task_id(task);
           t.attempt(attempt);
-          hand_back(t, "worker " + id_ + " stopped during the flight");
+          handed_back.push_back(hand_back_result(t, "worker " + id_ + " stopped during the flight"));
         }
+        write_results(std::move(handed_back));
         finish_and_exit();
       }
       cv_.wait_for(lock, std::chrono::milliseconds(200));
@@ -439,7 +548,7 @@ class Worker : public fdds::DataReaderListener {
   const std::string host_;  // this machine's name, once (every status carries it)
   const std::string id_;
   const int slots_;
-  const int prefetch_;
+  const bool auto_prefetch_;  // --prefetch auto
   const double lease_s_;
   const std::uint64_t digest_;  // advertised calibration digest
   const int domain_;
@@ -457,6 +566,12 @@ class Worker : public fdds::DataReaderListener {
   std::set<TaskKey> running_tasks_;   // started, not finished
   std::set<TaskKey> handed_back_running_;
   std::string last_started_run_;      // run of the job started last (queue alternation)
+  int prefetch_ = 1;                  // queue places advertised in the newest status
+  int accept_prefetch_ = 1;           // queue places accepted now (>= prefetch_ for a status after a cut)
+  double flight_s_ = 0;               // moving average of flights' wall time (s); 0: none yet
+  std::vector<idl::FlightResult> outbox_;  // results held back, in finishing order
+  Clock::time_point outbox_since_;    // when the oldest of them was held
+  std::atomic<bool> holding_{false};  // outbox_ is not empty (read without the lock by the main loop)
   bool draining_ = false;
   bool quit_ = false;
   std::uint64_t flights_done_ = 0;
@@ -483,10 +598,22 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--name", o.name, "Worker id shown to coordinators and monitors; must be unique on the domain "
                                    "(default: HOST:PID)");
-  app.add_option("--prefetch", o.prefetch,
-                 "Tasks accepted beyond --slots and queued, so the next flight starts the instant one ends "
-                 "(0 = none; queued tasks are handed back on SIGTERM) (default: 1)")
-      ->check(CLI::Range(0, 1024));
+  std::string prefetch = "auto";
+  app.add_option("--prefetch", prefetch,
+                 "Tasks accepted beyond --slots and queued, so the next flight starts the instant one ends: "
+                 "K (0..1024; 0 = none) or auto, which starts at 1 and queues about 20 ms of flights per slot at "
+                 "the pace this worker measures, at most 16 per slot (deep for short flights, 1 for long ones). "
+                 "Queued tasks are handed back on SIGTERM (default: auto)")
+      ->check([](const std::string& v) -> std::string {
+        if (v == "auto") return "";
+        try {
+          std::size_t used = 0;
+          const int k = std::stoi(v, &used);
+          if (used == v.size() && k >= 0 && k <= 1024) return "";
+        } catch (const std::exception&) {
+        }
+        return "--prefetch must be auto or a whole number in 0..1024, got '" + v + "'";
+      });
   app.add_option("--domain", o.domain,
                  "DDS domain id, 0..232 (default: $FLOCK_DOMAIN, else 73; must match the coordinator's)")
       ->check(CLI::Range(0, 232));
@@ -506,6 +633,7 @@ int main(int argc, char** argv) {
                "Fly the reference flight, print the calibration digest this worker would advertise (coordinators "
                "use only workers whose digest equals their own) and how long the flight took, and exit");
   if (const int code = privflock::parse_command_line(app, argc, argv); code >= 0) return code;
+  o.prefetch = prefetch == "auto" ? kAutoPrefetch : std::stoi(prefetch);
   if (o.name.find('\'') != std::string::npos) {
     std::fprintf(stderr, "--name must not contain a quote (')\n");
     return 2;

@@ -32,6 +32,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// Attempts for one worker beyond this go in further samples (a task is ~2 KB).
+constexpr std::size_t kMaxTasksPerSample = 32;
+
 // The participant part (GUID prefix) of an entity's instance handle.
 std::string participant_key(const fdds::InstanceHandle_t& handle) {
   const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(handle);
@@ -222,34 +225,57 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
     cv_.notify_all();
   }
 
+  // Every result of a sample is taken in, in its order, under one hold of mutex_.
   void take_results() {
-    idl::FlightResult r;
+    idl::FlightResults sample;
     fdds::SampleInfo info;
-    while (dds::ok(results_reader_->take_next_sample(&r, &info))) {
+    while (dds::ok(results_reader_->take_next_sample(&sample, &info))) {
       if (!info.valid_data) continue;
-      const ResultReport report = result_report(r, info);
       std::lock_guard lock(mutex_);
-      ledger_.record_result(report);
+      ++result_samples_;
+      for (const idl::FlightResult& r : sample.results()) ledger_.record_result(result_report(r, info));
     }
     cv_.notify_all();
   }
 
   // ---- The evaluating thread, without mutex_ ----
 
-  // Publishes the planned attempts of `tasks` (the batch) as flight tasks.
+  // Publishes the planned attempts of `tasks` (the batch): those for one
+  // worker together, in planning order, at most kMaxTasksPerSample to a sample.
   void publish(const std::vector<PlannedAttempt>& planned, std::span<const EvalTask> tasks) {
-    idl::FlightTask task;
+    std::vector<std::string> order;  // workers in the order of their first attempt
+    std::map<std::string, std::vector<const PlannedAttempt*>> by_worker;
     for (const PlannedAttempt& p : planned) {
-      const EvalTask& t = tasks[p.position];
-      task.run_id(run_id_);
-      task.task_id(t.task_id);
-      task.worker_id(p.worker_id);
-      task.attempt(p.attempt);
-      task.generation(static_cast<std::uint32_t>(t.generation));
-      task.index(static_cast<std::uint32_t>(t.index));
-      task.spec(wire_specs_[p.position]);
-      if (!tasks_writer_->write(&task))
-        spdlog::error("cannot publish task {}/{} attempt {}", task.run_id(), task.task_id(), task.attempt());
+      auto& list = by_worker[p.worker_id];
+      if (list.empty()) order.push_back(p.worker_id);
+      list.push_back(&p);
+    }
+    idl::FlightTasks sample;
+    for (const std::string& worker : order) {
+      const auto& list = by_worker[worker];
+      for (std::size_t first = 0; first < list.size(); first += kMaxTasksPerSample) {
+        const std::size_t n = std::min(kMaxTasksPerSample, list.size() - first);
+        sample.worker_id(worker);
+        sample.tasks().resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const PlannedAttempt& p = *list[first + i];
+          const EvalTask& t = tasks[p.position];
+          idl::FlightTask& task = sample.tasks()[i];
+          task.run_id(run_id_);
+          task.task_id(t.task_id);
+          task.worker_id(p.worker_id);
+          task.attempt(p.attempt);
+          task.generation(static_cast<std::uint32_t>(t.generation));
+          task.index(static_cast<std::uint32_t>(t.index));
+          task.spec(wire_specs_[p.position]);
+        }
+        if (tasks_writer_->write(&sample)) {
+          task_samples_.fetch_add(1);
+        } else {
+          for (const auto& task : sample.tasks())
+            spdlog::error("cannot publish task {}/{} attempt {}", task.run_id(), task.task_id(), task.attempt());
+        }
+      }
     }
   }
 
@@ -273,6 +299,7 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
 
   // Any thread.
   std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> task_samples_{0};  // FlightTasks samples written
   std::mutex evaluate_mutex_;  // one evaluate() at a time
 
   // The evaluating thread only (under evaluate_mutex_): the batch's specs on the wire, by batch position.
@@ -288,6 +315,7 @@ struct DdsEvaluator::Impl : public fdds::DataReaderListener, public fdds::DataWr
   std::condition_variable cv_;  // notified whenever the ledger took something in, and by request_stop()
   DispatchLedger ledger_;
   std::set<std::string> mismatched_keys_;  // worker ids already warned about
+  std::uint64_t result_samples_ = 0;       // FlightResults samples taken
 };
 
 DdsEvaluator::DdsEvaluator(const dds::ParticipantSettings& participant, std::string run_id,
@@ -340,7 +368,10 @@ std::string DdsEvaluator::missing_workers() const {
 
 DdsEvaluatorCounters DdsEvaluator::counters() const {
   std::lock_guard lock(impl_->mutex_);
-  return impl_->ledger_.counters();
+  DdsEvaluatorCounters c = impl_->ledger_.counters();
+  c.task_samples = impl_->task_samples_.load();
+  c.result_samples = impl_->result_samples_;
+  return c;
 }
 
 dds::Participant& DdsEvaluator::participant() { return impl_->participant_; }

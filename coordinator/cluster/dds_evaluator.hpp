@@ -9,7 +9,9 @@
 // ones are dropped and counted; a task fails after max_attempts failed
 // attempts; a worker whose calibration digest differs from this process's
 // gets no flights (it would fly them differently). The full rules, and the bookkeeping that applies them, are in
-// dispatch_ledger.hpp; this class is the Fast DDS layer around that ledger.
+// dispatch_ledger.hpp; this class is the Fast DDS layer around that ledger:
+// the attempts one planning gives a worker go out in one FlightTasks sample,
+// and every result of a FlightResults sample is taken in, in order.
 #pragma once
 
 #include <chrono>
@@ -25,7 +27,8 @@
 
 namespace privflock {
 
-// counters() returns the ledger's DdsEvaluatorCounters (dispatch_ledger.hpp).
+// counters() returns the ledger's DdsEvaluatorCounters (dispatch_ledger.hpp)
+// with this layer's sample counts.
 class DdsEvaluator final : public Evaluator {
  public:
   // Observation samples S an ok result of `spec` must carry; < 0 skips the check.

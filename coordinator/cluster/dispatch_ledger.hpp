@@ -92,6 +92,10 @@ struct DdsEvaluatorCounters {
   std::uint64_t workers_banned = 0;     // workers given no more work after malformed results
   std::uint64_t workers_incompatible = 0;  // workers refused for their calibration digest (once per worker and digest)
   std::uint64_t dropped_incompatible = 0;  // results from workers refused for their digest
+  // Set by DdsEvaluator::counters(), not by the ledger: samples on the wire,
+  // each carrying one or more tasks or results (idl/flight.idl FlightTasks, FlightResults).
+  std::uint64_t task_samples = 0;    // FlightTasks samples written
+  std::uint64_t result_samples = 0;  // FlightResults samples taken (valid data)
 };
 
 // One WorkerStatus sample, as the ledger reads it.

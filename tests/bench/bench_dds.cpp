@@ -118,9 +118,12 @@ std::vector<EvalTask> renumbered(std::vector<EvalTask> tasks) {
 }
 
 // range(0): flocking seconds of each flight (20 = the test flights, 180 = the paper's).
+// Batches of 16 flights (8 at 180 s); BENCH_BATCH=N flies N per batch instead.
 std::vector<EvalTask> throughput_flights(const benchmark::State& state) {
   const double flocking_s = static_cast<double>(state.range(0));
-  auto tasks = short_flights(flocking_s > 60 ? 8 : 16, 0, flocking_s);
+  const char* batch = std::getenv("BENCH_BATCH");
+  const int n = batch && *batch ? std::max(1, std::atoi(batch)) : flocking_s > 60 ? 8 : 16;
+  auto tasks = short_flights(n, 0, flocking_s);
   for (auto& t : tasks) t.spec.flight.settle_s = flocking_s > 60 ? 60.0 : 5.0;
   return tasks;
 }
@@ -375,6 +378,7 @@ class FakeWorker : public fdds::DataReaderListener {
     r.observations.assign(static_cast<std::size_t>(kIngestSamples) * 9 * 3, 1.5f);
     result_ = to_idl(r);
     result_.worker_id("fake");
+    results_sample_.worker_id("fake");
     p_.enable();
   }
   void heartbeat() {
@@ -389,14 +393,17 @@ class FakeWorker : public fdds::DataReaderListener {
     status_->write(&s);
   }
   void on_data_available(fdds::DataReader* r) override {
-    idl::FlightTask t;
+    idl::FlightTasks tasks;
     fdds::SampleInfo info;
-    while (pdds::ok(r->take_next_sample(&t, &info))) {
+    while (pdds::ok(r->take_next_sample(&tasks, &info))) {
       if (!info.valid_data) continue;
-      result_.run_id(t.run_id());
-      result_.task_id(t.task_id());
-      result_.attempt(t.attempt());
-      results_->write(&result_);
+      for (const auto& t : tasks.tasks()) {  // one result per sample, as a worker of long flights
+        result_.run_id(t.run_id());
+        result_.task_id(t.task_id());
+        result_.attempt(t.attempt());
+        results_sample_.results().assign(1, result_);
+        results_->write(&results_sample_);
+      }
     }
     heartbeat();  // like a real worker: a status on every change
   }
@@ -407,6 +414,7 @@ class FakeWorker : public fdds::DataReaderListener {
   fdds::DataWriter* results_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
   idl::FlightResult result_;
+  idl::FlightResults results_sample_;
   std::atomic<std::uint64_t> seq_{0};
 };
 

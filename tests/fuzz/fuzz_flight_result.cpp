@@ -1,5 +1,5 @@
-// Fuzz target: a FlightResult sample as the coordinator receives it: CDR
-// bytes deserialised by the generated PubSubType, judged by result_problem()
+// Fuzz target: a FlightResults sample as the coordinator receives it: CDR
+// bytes deserialised by the generated PubSubType, each result judged by result_problem()
 // and converted by from_idl() (common/wire.hpp), then, addressed to the
 // attempt a ledger planned, taken in by the DispatchLedger and, once
 // accepted, scored (coordinator/run/flight_scoring.hpp) as the run would.
@@ -38,14 +38,10 @@ ResultReport report_of(const idl::FlightResult& r) {
   return out;
 }
 
-}  // namespace
-
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  fuzz::quiet_logs();
+// One result of the sample: judged, converted, scored and taken in by a ledger.
+void check_result(idl::FlightResult& r) {
   static const Experiment e = parse_experiment_text(fuzz::kRunExperiment);
   static Adversary adversary(e.discriminator, e.flight.robots, 5);
-  idl::FlightResult r;
-  if (!fuzz::deserialize<idl::FlightResultPubSubType>(data, size, r)) return 0;
 
   const EvalTask& task = fuzz::sample_task();
   const int samples = fuzz::expected_samples(task.spec);
@@ -78,5 +74,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       score_flight(o.result, adversary, e.objective);
     }
   }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  fuzz::quiet_logs();
+  idl::FlightResults sample;
+  if (!fuzz::deserialize<idl::FlightResultsPubSubType>(data, size, sample)) return 0;
+  for (idl::FlightResult& r : sample.results()) check_result(r);
   return 0;
 }

@@ -200,24 +200,39 @@ void idl_samples() {
   ok.attempt(1);
   ok.worker_id(fuzz::kWorker);
   ok.status(idl::RESULT_OK);
+  // A FlightResults sample of worker w1 holding `one`.
+  const auto results = [](const idl::FlightResult& one) {
+    idl::FlightResults sample;
+    sample.worker_id(fuzz::kWorker);
+    sample.results().push_back(one);
+    return cdr<idl::FlightResultsPubSubType>(sample);
+  };
   const char* r = "flight_result";
-  put(r, "ok.cdr", cdr<idl::FlightResultPubSubType>(ok));
+  put(r, "ok.cdr", results(ok));
   idl::FlightResult err = ok;
   err.status(idl::RESULT_ERROR);
   err.error("invalid flight spec: spec.flight.robots must be in [2, 1000], got 1");
   err.observations({});
-  put(r, "error.cdr", cdr<idl::FlightResultPubSubType>(err));
+  put(r, "error.cdr", results(err));
   err.status(idl::RESULT_HANDED_BACK);
-  put(r, "handed-back.cdr", cdr<idl::FlightResultPubSubType>(err));
+  put(r, "handed-back.cdr", results(err));
   idl::FlightResult nan_stats = ok;
   nan_stats.stats()[0] = std::nan("");
-  put(r, "near-nan-stats.cdr", cdr<idl::FlightResultPubSubType>(nan_stats));
+  put(r, "near-nan-stats.cdr", results(nan_stats));
   idl::FlightResult short_obs = ok;
   short_obs.observations().pop_back();
-  put(r, "near-short-observations.cdr", cdr<idl::FlightResultPubSubType>(short_obs));
+  put(r, "near-short-observations.cdr", results(short_obs));
   idl::FlightResult leader = ok;
   leader.leader_id(3);
-  put(r, "near-leader.cdr", cdr<idl::FlightResultPubSubType>(leader));
+  put(r, "near-leader.cdr", results(leader));
+  {
+    idl::FlightResults two;  // a held-back result and a hand-back in one sample
+    two.worker_id(fuzz::kWorker);
+    two.results().push_back(ok);
+    err.status(idl::RESULT_HANDED_BACK);
+    two.results().push_back(err);
+    put(r, "two.cdr", cdr<idl::FlightResultsPubSubType>(two));
+  }
 
   const char* s = "worker_status";
   idl::WorkerStatus st;
@@ -253,6 +268,13 @@ void idl_samples() {
   st.accepting(0xffffffffu);
   put(s, "near-huge.cdr", cdr<idl::WorkerStatusPubSubType>(st));
 
+  // A FlightTasks sample addressed to the worker `one` names.
+  const auto tasks = [](const idl::FlightTask& one) {
+    idl::FlightTasks sample;
+    sample.worker_id(one.worker_id());
+    sample.tasks().push_back(one);
+    return cdr<idl::FlightTasksPubSubType>(sample);
+  };
   const char* k = "flight_task";
   idl::FlightTask ft;
   ft.run_id(fuzz::kRunId);
@@ -261,19 +283,31 @@ void idl_samples() {
   ft.attempt(1);
   ft.generation(1);
   ft.spec(to_idl(task.spec));
-  put(k, "for-w1.cdr", cdr<idl::FlightTaskPubSubType>(ft));
+  put(k, "for-w1.cdr", tasks(ft));
   ft.worker_id("w2");
-  put(k, "for-w2.cdr", cdr<idl::FlightTaskPubSubType>(ft));
+  put(k, "for-w2.cdr", tasks(ft));
   ft.worker_id(fuzz::kWorker);
   idl::FlightSpec bad = ft.spec();
   bad.flight_json(R"({"flocking_s": 1e309, "robots": 3, "robots": 4})");
   ft.spec(bad);
-  put(k, "near-flight-json.cdr", cdr<idl::FlightTaskPubSubType>(ft));
+  put(k, "near-flight-json.cdr", tasks(ft));
   bad = to_idl(task.spec);
   bad.observation_hz(7);
   bad.genes({1, 2, 3});
   ft.spec(bad);
-  put(k, "near-spec.cdr", cdr<idl::FlightTaskPubSubType>(ft));
+  put(k, "near-spec.cdr", tasks(ft));
+  {
+    idl::FlightTasks three;  // a bundle: a good task, a bad one, a good one
+    three.worker_id(fuzz::kWorker);
+    ft.spec(to_idl(task.spec));
+    three.tasks().push_back(ft);
+    ft.spec(bad);
+    three.tasks().push_back(ft);
+    ft.spec(to_idl(task.spec));
+    ft.task_id(task.task_id + 1);
+    three.tasks().push_back(ft);
+    put(k, "three.cdr", cdr<idl::FlightTasksPubSubType>(three));
+  }
 }
 
 }  // namespace

@@ -137,8 +137,8 @@ int main(int argc, char** argv) {
     pdds::Participant part(pdds::ParticipantSettings{o.domain, o.profile, 3.0, "flock-security-probe", o.security});
     auto& pub = part.publisher();
     auto& sub = part.subscriber();
-    Counter<privflock::idl::FlightTask> tasks;
-    Counter<privflock::idl::FlightResult> results;
+    Counter<privflock::idl::FlightTasks> tasks;
+    Counter<privflock::idl::FlightResults> results;
     Counter<privflock::idl::WorkerStatus> workers;
     Counter<privflock::idl::RunProgress> progress;
     struct Topic {
@@ -179,19 +179,23 @@ int main(int argc, char** argv) {
         if (!t.writer || !t.writer->is_enabled()) continue;
         bool ok = false;
         if (t.kind == pdds::TopicKind::tasks) {
-          privflock::idl::FlightTask s;
-          s.run_id("forged");
-          s.task_id(1'000'000 + i);
+          privflock::idl::FlightTasks s;
           s.worker_id(o.target);
-          s.attempt(1);
-          s.spec().flight_json("{}");
+          s.tasks().resize(1);
+          s.tasks()[0].run_id("forged");
+          s.tasks()[0].task_id(1'000'000 + i);
+          s.tasks()[0].worker_id(o.target);
+          s.tasks()[0].attempt(1);
+          s.tasks()[0].spec().flight_json("{}");
           ok = t.writer->write(&s);
         } else if (t.kind == pdds::TopicKind::results) {
-          privflock::idl::FlightResult s;
-          s.run_id("forged");
-          s.task_id(i);
-          s.attempt(1);
+          privflock::idl::FlightResults s;
           s.worker_id("forged");
+          s.results().resize(1);
+          s.results()[0].run_id("forged");
+          s.results()[0].task_id(i);
+          s.results()[0].attempt(1);
+          s.results()[0].worker_id("forged");
           ok = t.writer->write(&s);
         } else if (t.kind == pdds::TopicKind::workers) {
           privflock::idl::WorkerStatus s;

@@ -18,6 +18,7 @@
 #include <set>
 #include <gtest/gtest.h>
 #include <privflock_idl/flight.h>
+#include <privflock_idl/status.h>
 
 #include "coordinator/cluster/dds_evaluator.hpp"
 #include "coordinator/cluster/local_evaluator.hpp"
@@ -292,8 +293,8 @@ TEST(Cluster, SigtermHandsBackQueuedTasks) {
   EXPECT_TRUE(b.running());
 }
 
-// Pins: a worker sent more tasks than it has slots hands the surplus back, and
-// hand-backs during shutdown carry RESULT_HANDED_BACK (raw DDS, no evaluator).
+// Pins: a worker sent more tasks than it has places (in one sample) takes them
+// in order and hands the surplus back with RESULT_HANDED_BACK (raw DDS, no evaluator).
 TEST(Cluster, SurplusTasksAreHandedBack) {
   const int domain = 105;
   WorkerProcess w(kWorkerExe, domain, "small", 1, kLease_s, kLogDir);
@@ -302,13 +303,17 @@ TEST(Cluster, SurplusTasksAreHandedBack) {
   struct Counter : eprosima::fastdds::dds::DataReaderListener {
     std::mutex m;
     std::map<int, int> by_status;
+    std::vector<std::uint64_t> handed_back;  // task ids, in the order received
     void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
-      idl::FlightResult res;
+      idl::FlightResults sample;
       eprosima::fastdds::dds::SampleInfo info;
-      while (pdds::ok(r->take_next_sample(&res, &info)))
+      while (pdds::ok(r->take_next_sample(&sample, &info)))
         if (info.valid_data) {
           std::lock_guard l(m);
-          by_status[res.status()]++;
+          for (const auto& res : sample.results()) {
+            by_status[res.status()]++;
+            if (res.status() == idl::RESULT_HANDED_BACK) handed_back.push_back(res.task_id());
+          }
         }
     }
   } counter;
@@ -325,11 +330,12 @@ TEST(Cluster, SurplusTasksAreHandedBack) {
     reader->get_subscription_matched_status(sm);
   } while ((pm.current_count < 1 || sm.current_count < 1) && std::chrono::steady_clock::now() - t0 < 20s);
   ASSERT_GE(pm.current_count, 1);
-  // Flights of 1200 s (a quarter of a second of work each): the worker holds its
-  // two places (1 slot, prefetch 1) long after the burst arrived. With 20 s
-  // flights the first one could finish before the last tasks were delivered
-  // under load, and every task was accepted (1 failure in 6 runs at load 8).
+  // Four tasks in one sample; flights of 1200 s (a quarter of a second of work
+  // each): the worker fills its two places (1 slot, prefetch 1 until it has
+  // measured a flight) with the first two and hands back the last two at once.
   auto tasks = short_flights(4, 0, 1200.0);
+  idl::FlightTasks sample;
+  sample.worker_id("small");
   for (auto& t : tasks) {
     idl::FlightTask task;
     task.run_id("surplus");
@@ -337,8 +343,9 @@ TEST(Cluster, SurplusTasksAreHandedBack) {
     task.worker_id("small");
     task.attempt(1);
     task.spec(to_idl(t.spec));
-    ASSERT_TRUE(writer->write(&task));
+    sample.tasks().push_back(task);
   }
+  ASSERT_TRUE(writer->write(&sample));
   const auto t1 = std::chrono::steady_clock::now();
   for (;;) {
     {
@@ -350,9 +357,79 @@ TEST(Cluster, SurplusTasksAreHandedBack) {
     std::this_thread::sleep_for(20ms);
   }
   std::lock_guard l(counter.m);
-  EXPECT_GE(counter.by_status[idl::RESULT_OK], 1);
-  EXPECT_GE(counter.by_status[idl::RESULT_HANDED_BACK], 1);
-  EXPECT_EQ(counter.by_status[idl::RESULT_OK] + counter.by_status[idl::RESULT_HANDED_BACK], 4);
+  EXPECT_EQ(counter.by_status[idl::RESULT_OK], 2);
+  EXPECT_EQ(counter.by_status[idl::RESULT_HANDED_BACK], 2);
+  EXPECT_EQ(counter.handed_back, (std::vector<std::uint64_t>{tasks[2].task_id, tasks[3].task_id}));
+}
+
+// Pins: short flights travel several to a sample both ways (idl/flight.idl
+// FlightTasks, FlightResults), and the results are still bit-identical to
+// in-process ones. A worker with 1 slot and 7 queue places gets the whole
+// batch of 8 in the coordinator's first sample; it holds back the results of
+// flights shorter than 10 ms while more are queued, so fewer than 8 samples
+// come back (only if every flight took over 10 ms, under extreme load, would
+// each result go alone).
+TEST(Cluster, ShortFlightsTravelSeveralToASample) {
+  const int domain = 115;
+  const auto tasks = short_flights(8, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "bundles", test_cluster(), expected_samples);
+  WorkerProcess w({kWorkerExe, "--domain", std::to_string(domain), "--name", "bundler", "--slots", "1", "--prefetch",
+                   "7", "--lease", std::to_string(kLease_s)},
+                  kLogDir, "bundler");
+  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
+  const auto got = eval.evaluate(tasks, nullptr);
+  expect_identical(got, want);
+  const auto c = eval.counters();
+  EXPECT_EQ(c.task_samples, 1u) << "the 8 tasks in one sample";
+  EXPECT_EQ(c.accepted, 8u);
+  EXPECT_GE(c.result_samples, 1u);
+  EXPECT_LT(c.result_samples, 8u) << "results held back and sent together";
+  EXPECT_EQ(c.duplicates + c.dropped_unknown + c.dropped_malformed + c.handed_back, 0u);
+}
+
+// Pins: --prefetch auto (the default) starts at 1 and deepens once the worker
+// has measured short flights (1.2 ms each: ceil(20 ms / flight), at most 16
+// per slot), and the next batch is still identical to in-process.
+TEST(Cluster, AutoPrefetchDeepensForShortFlights) {
+  const int domain = 116;
+  auto tasks = short_flights(8, 0);
+  const auto want = local_reference(tasks);
+  DdsEvaluator eval(settings(domain), "auto", test_cluster(), expected_samples);
+  // The worker's statuses, as a monitor reads them.
+  pdds::Participant watcher(settings(domain));
+  struct Statuses : eprosima::fastdds::dds::DataReaderListener {
+    std::mutex m;
+    std::vector<std::uint32_t> prefetch;  // of every status of worker "deep", in order
+    void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+      idl::WorkerStatus s;
+      eprosima::fastdds::dds::SampleInfo info;
+      while (pdds::ok(r->take_next_sample(&s, &info)))
+        if (info.valid_data && s.worker_id() == "deep") {
+          std::lock_guard l(m);
+          prefetch.push_back(s.prefetch());
+        }
+    }
+    std::uint32_t last() {
+      std::lock_guard l(m);
+      return prefetch.empty() ? 0 : prefetch.back();
+    }
+  } statuses;
+  auto* reader = watcher.subscriber().create_datareader(
+      &watcher.workers_topic(), pdds::reader_qos(pdds::TopicKind::workers, watcher.subscriber()), &statuses);
+  ASSERT_NE(reader, nullptr);
+  watcher.enable();
+  WorkerProcess w(kWorkerExe, domain, "deep", 1, kLease_s, kLogDir);
+  ASSERT_TRUE(eval.wait_for_workers(20s, 1));
+  for (int i = 0; i < 200 && statuses.last() == 0; ++i) std::this_thread::sleep_for(25ms);
+  EXPECT_EQ(statuses.last(), 1u) << "before any flight";
+  expect_identical(eval.evaluate(tasks, nullptr), want);
+  // A status follows the batch (a slot freed) and a heartbeat every lease/3.
+  for (int i = 0; i < 200 && statuses.last() <= 1; ++i) std::this_thread::sleep_for(25ms);
+  EXPECT_GT(statuses.last(), 1u) << "deeper after short flights";
+  EXPECT_LE(statuses.last(), 16u) << "at most 16 per slot";
+  for (auto& t : tasks) t.task_id += 100;
+  expect_identical(eval.evaluate(tasks, nullptr), want);
 }
 
 // Pins: a rogue results publisher (unknown tasks, NaN stats, duplicates) changes nothing and is counted.
@@ -390,16 +467,22 @@ TEST(Cluster, RogueResultsAreDroppedAndCounted) {
     w.status(idl::RESULT_OK);
     return w;
   };
+  // A FlightResults sample of `worker` holding `results`.
+  auto sample = [](const std::string& worker, std::vector<idl::FlightResult> results) {
+    idl::FlightResults s;
+    s.worker_id(worker);
+    s.results(std::move(results));
+    return s;
+  };
   std::atomic<bool> go{true};
   std::thread spam([&] {
     std::uint64_t n = 0;
     while (go.load()) {
-      auto a = fake(100000 + n, false, "rogue");   // unknown task
-      auto b = fake(n % 8, true, "honest");        // NaN stats, claiming the honest worker
-      auto c = fake(n % 8, false, "rogue");        // not the assignee
+      auto a = sample("rogue", {fake(100000 + n, false, "rogue")});  // unknown task
+      auto bc = sample("honest", {fake(n % 8, true, "honest"),      // NaN stats, claiming the honest worker
+                                  fake(n % 8, false, "rogue")});    // not the assignee
       writer->write(&a);
-      writer->write(&b);
-      writer->write(&c);
+      writer->write(&bc);
       ++n;
       std::this_thread::sleep_for(20ms);
     }
@@ -409,7 +492,7 @@ TEST(Cluster, RogueResultsAreDroppedAndCounted) {
   spam.join();
   // Duplicates: results for tasks already finished.
   for (std::uint64_t i = 0; i < 8; ++i) {
-    auto d = fake(i, false, "honest");
+    auto d = sample("honest", {fake(i, false, "honest")});
     writer->write(&d);
   }
   std::this_thread::sleep_for(500ms);

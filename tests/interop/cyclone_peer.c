@@ -275,9 +275,9 @@ enum kind { TASKS, RESULTS, WORKERS, PROGRESS, KINDS };
 static const char *const kTopicNames[KINDS] = {"privflock/tasks", "privflock/results", "privflock/workers",
                                                "privflock/progress"};
 static const dds_topic_descriptor_t *const kDescriptors[KINDS] = {
-    &privflock_idl_FlightTask_desc, &privflock_idl_FlightResult_desc, &privflock_idl_WorkerStatus_desc,
+    &privflock_idl_FlightTasks_desc, &privflock_idl_FlightResults_desc, &privflock_idl_WorkerStatus_desc,
     &privflock_idl_RunProgress_desc};
-static const size_t kSampleSizes[KINDS] = {sizeof(privflock_idl_FlightTask), sizeof(privflock_idl_FlightResult),
+static const size_t kSampleSizes[KINDS] = {sizeof(privflock_idl_FlightTasks), sizeof(privflock_idl_FlightResults),
                                            sizeof(privflock_idl_WorkerStatus), sizeof(privflock_idl_RunProgress)};
 
 typedef struct {
@@ -336,8 +336,8 @@ static bool take_one(dds_entity_t reader, enum kind k, void *sample, dds_sample_
 static void release(enum kind k, void *sample) { dds_sample_free(sample, kDescriptors[k], DDS_FREE_CONTENTS); }
 
 typedef union {
-  privflock_idl_FlightTask task;
-  privflock_idl_FlightResult result;
+  privflock_idl_FlightTasks tasks;
+  privflock_idl_FlightResults results;
   privflock_idl_WorkerStatus status;
   privflock_idl_RunProgress progress;
 } any_sample_t;
@@ -388,11 +388,14 @@ static int follow(int domain, const char *out_path) {
       while (take_one(readers[k], (enum kind)k, &s, &info)) {
         counts[k]++;
         switch (k) {
-          case TASKS:
-            if (info.valid_data) print_task(out, &s.task, &info);
+          case TASKS: /* a line per task of the sample */
+            if (info.valid_data)
+              for (uint32_t i = 0; i < s.tasks.tasks._length; i++) print_task(out, &s.tasks.tasks._buffer[i], &info);
             break;
-          case RESULTS:
-            if (info.valid_data) print_result(out, &s.result, &info);
+          case RESULTS: /* a line per result of the sample */
+            if (info.valid_data)
+              for (uint32_t i = 0; i < s.results.results._length; i++)
+                print_result(out, &s.results.results._buffer[i], &info);
             break;
           case WORKERS: print_status(out, &s.status, &info); break;
           case PROGRESS: print_progress(out, &s.progress, &info); break;
@@ -428,6 +431,23 @@ static void write_renamed(dds_entity_t writer, void *sample, char **id_field, co
   dds_return_t rc = dds_write(writer, sample);
   *id_field = saved;
   if (rc < 0) die(what, rc);
+}
+
+/* As write_renamed, for a sample of several elements: `id` replaces the
+   sample's worker_id and that of each of its `n` elements, whose worker_id
+   fields are `stride` bytes apart from `first`. */
+static void write_renamed_all(dds_entity_t writer, void *sample, char **id_field, char **first, size_t stride,
+                              uint32_t n, const char *id, const char *what) {
+  char **saved = n ? malloc(n * sizeof *saved) : NULL;
+  if (n && !saved) die("out of memory", DDS_RETCODE_OUT_OF_RESOURCES);
+  for (uint32_t i = 0; i < n; i++) {
+    char **f = (char **)((char *)first + i * stride);
+    saved[i] = *f;
+    *f = (char *)id;
+  }
+  write_renamed(writer, sample, id_field, id, what);
+  for (uint32_t i = 0; i < n; i++) *(char **)((char *)first + i * stride) = saved[i];
+  free(saved);
 }
 
 static int bridge(int domain_a, int domain_b, const char *name, int progress_readers) {
@@ -498,23 +518,25 @@ static int bridge(int domain_a, int domain_b, const char *name, int progress_rea
       release(WORKERS, &s);
     }
     while (take_one(a_tasks, TASKS, &s, &info)) {
-      privflock_idl_FlightTask *t = &s.task;
+      privflock_idl_FlightTasks *t = &s.tasks;
       if (info.valid_data && strcmp(t->worker_id, name) == 0) {
         if (!real_id[0]) {
-          fprintf(stderr, "cyclone_peer: task %" PRIu64 " before any worker status on domain %d: dropped\n",
-                  t->task_id, domain_b);
-        } else {
-          write_renamed(b_tasks, t, &t->worker_id, real_id, "write task");
-          n_tasks++;
+          fprintf(stderr, "cyclone_peer: %" PRIu32 " task(s) before any worker status on domain %d: dropped\n",
+                  t->tasks._length, domain_b);
+        } else if (t->tasks._length > 0) {
+          write_renamed_all(b_tasks, t, &t->worker_id, &t->tasks._buffer[0].worker_id, sizeof t->tasks._buffer[0],
+                            t->tasks._length, real_id, "write tasks");
+          n_tasks += t->tasks._length;
         }
       }
       release(TASKS, &s);
     }
     while (take_one(b_results, RESULTS, &s, &info)) {
-      privflock_idl_FlightResult *r = &s.result;
-      if (info.valid_data && real_id[0] && strcmp(r->worker_id, real_id) == 0) {
-        write_renamed(a_results, r, &r->worker_id, name, "write result");
-        n_results++;
+      privflock_idl_FlightResults *r = &s.results;
+      if (info.valid_data && real_id[0] && strcmp(r->worker_id, real_id) == 0 && r->results._length > 0) {
+        write_renamed_all(a_results, r, &r->worker_id, &r->results._buffer[0].worker_id, sizeof r->results._buffer[0],
+                          r->results._length, name, "write results");
+        n_results += r->results._length;
       }
       release(RESULTS, &s);
     }

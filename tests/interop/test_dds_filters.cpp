@@ -38,14 +38,17 @@ std::vector<std::string> take_tasks(fdds::DataReader* reader, std::size_t want, 
   std::vector<std::string> got;
   const auto end = std::chrono::steady_clock::now() + wait;
   while (std::chrono::steady_clock::now() < end) {
-    privflock::idl::FlightTask t;
+    privflock::idl::FlightTasks sample;
     fdds::SampleInfo info;
-    while (pdds::ok(reader->take_next_sample(&t, &info)))
-      if (info.valid_data) got.push_back(t.worker_id() + "/" + std::to_string(t.task_id()));
+    const auto take = [&] {
+      while (pdds::ok(reader->take_next_sample(&sample, &info)))
+        if (info.valid_data)
+          for (const auto& t : sample.tasks()) got.push_back(t.worker_id() + "/" + std::to_string(t.task_id()));
+    };
+    take();
     if (got.size() >= want) {
       std::this_thread::sleep_for(300ms);  // anything more that should not come
-      while (pdds::ok(reader->take_next_sample(&t, &info)))
-        if (info.valid_data) got.push_back(t.worker_id() + "/" + std::to_string(t.task_id()));
+      take();
       break;
     }
     std::this_thread::sleep_for(20ms);
@@ -63,8 +66,8 @@ TEST(DdsFilters, WorkerIdAndSqlFiltersPassOnlyTheirTasks) {
   auto* by_id = worker.subscriber().create_datareader(&worker.worker_tasks_topic("w-a"),
                                                       pdds::reader_qos(pdds::TopicKind::tasks, worker.subscriber()));
   pdds::Participant tool(settings("filter-tool"));
-  auto& sql = tool.filtered_topic("privflock/tasks/sql", tool.tasks_topic(), "worker_id = %0 AND attempt > %1",
-                                  {pdds::sql_quote("w-b"), "1"});
+  auto& sql = tool.filtered_topic("privflock/tasks/sql", tool.tasks_topic(), "worker_id = %0 OR worker_id = %1",
+                                  {pdds::sql_quote("w-b"), pdds::sql_quote("w-x")});
   auto* by_sql = tool.subscriber().create_datareader(&sql, pdds::reader_qos(pdds::TopicKind::tasks, tool.subscriber()));
   ASSERT_NE(by_id, nullptr);
   ASSERT_NE(by_sql, nullptr);
@@ -80,19 +83,32 @@ TEST(DdsFilters, WorkerIdAndSqlFiltersPassOnlyTheirTasks) {
   }
   ASSERT_EQ(matched.current_count, 2) << "the two filtered readers did not match the tasks writer";
 
+  // One sample per worker with three tasks, then one with a single task.
   unsigned long long id = 0;
-  for (const char* w : {"w-a", "w-b", "w-c"})
+  for (const char* w : {"w-a", "w-b", "w-c"}) {
+    privflock::idl::FlightTasks sample;
+    sample.worker_id(w);
     for (unsigned attempt = 1; attempt <= 3; ++attempt) {
       privflock::idl::FlightTask t;
       t.run_id("filter-run");
       t.task_id(++id);
       t.worker_id(w);
       t.attempt(attempt);
-      ASSERT_TRUE(writer->write(&t));
+      sample.tasks().push_back(t);
     }
+    ASSERT_TRUE(writer->write(&sample));
+  }
+  for (const char* w : {"w-c", "w-b", "w-a"}) {
+    privflock::idl::FlightTasks sample;
+    sample.worker_id(w);
+    sample.tasks().resize(1);
+    sample.tasks()[0].worker_id(w);
+    sample.tasks()[0].task_id(++id);
+    ASSERT_TRUE(writer->write(&sample));
+  }
 
-  EXPECT_EQ(take_tasks(by_id, 3, 10s), (std::vector<std::string>{"w-a/1", "w-a/2", "w-a/3"}));
-  EXPECT_EQ(take_tasks(by_sql, 2, 10s), (std::vector<std::string>{"w-b/5", "w-b/6"}));
+  EXPECT_EQ(take_tasks(by_id, 4, 10s), (std::vector<std::string>{"w-a/1", "w-a/2", "w-a/3", "w-a/12"}));
+  EXPECT_EQ(take_tasks(by_sql, 4, 10s), (std::vector<std::string>{"w-b/4", "w-b/5", "w-b/6", "w-b/11"}));
 }
 
 }  // namespace
