@@ -367,11 +367,11 @@ TEST(Cluster, SurplusTasksAreHandedBack) {
 // in-process ones. A worker with 1 slot and 7 queue places gets the whole
 // batch of 8 in the coordinator's first sample; it holds back the results of
 // flights shorter than 10 ms while more are queued, so fewer than 8 samples
-// come back (only if every flight took over 10 ms, under extreme load, would
-// each result go alone).
+// come back. The flights have 2 s of flocking (about 0.5 ms each; a 20-s one
+// took 16 ms under ASan, and then each result went alone, as it should).
 TEST(Cluster, ShortFlightsTravelSeveralToASample) {
   const int domain = 115;
-  const auto tasks = short_flights(8, 0);
+  const auto tasks = short_flights(8, 0, 2.0);
   const auto want = local_reference(tasks);
   DdsEvaluator eval(settings(domain), "bundles", test_cluster(), expected_samples);
   WorkerProcess w({kWorkerExe, "--domain", std::to_string(domain), "--name", "bundler", "--slots", "1", "--prefetch",
