@@ -305,8 +305,8 @@ class Worker : public fdds::DataReaderListener {
     const double wall_s = std::chrono::duration<double>(t1 - t0).count();
     result.wall_time_s = wall_s;
     const bool ok = result.status == FlightStatus::ok;
+    // Takes only the observations out of `result`: its error stays for the log below.
     idl::FlightResult wire = result_sample(t, std::move(result), ok ? idl::RESULT_OK : idl::RESULT_ERROR);
-    const std::string error = wire.error();  // for the log; `wire` goes to the outbox
     bool publish = true;
     bool next = false;
     bool draining = false;
@@ -342,7 +342,7 @@ class Worker : public fdds::DataReaderListener {
       spdlog::info("task {}/{} attempt {} ok in {:.3f} s", t.run_id(), t.task_id(), t.attempt(), wall_s);
     else if (publish)
       spdlog::warn("task {}/{} attempt {} failed in {:.3f} s: {}", t.run_id(), t.task_id(), t.attempt(), wall_s,
-                   error);
+                   result.error);
     if (draining) cv_.notify_all();  // drain() waits for the running flights to end
     // A status only when a slot is free now (any coordinator may fill it) or
     // while stopping. When the next queued flight started at once, the slots

@@ -167,6 +167,9 @@ void BM_Flights_Dds2Workers(benchmark::State& state) {
   // CPU per flight: the workers together, and this process (the coordinator side).
   state.counters["cpu_ms_per_flight"] = (cpu_s(a->pid()) - a0 + cpu_s(b->pid()) - b0) * 1e3 / flights;
   state.counters["coord_cpu_ms_per_flight"] = (cpu_s() - c0) * 1e3 / flights;
+  // Samples on the wire per flight, each way (several flights travel in one; warm-up and joins included).
+  state.counters["task_samples_per_flight"] = static_cast<double>(eval.counters().task_samples) / flights;
+  state.counters["result_samples_per_flight"] = static_cast<double>(eval.counters().result_samples) / flights;
 }
 
 // The two side by side: every iteration flies the same batch in-process (2
